@@ -1,0 +1,44 @@
+"""Integer codes shared by the compiled kernels and the Python layer that fills them.
+
+Compiled code cannot dispatch on Python classes; these codes stay inside :mod:`cosim.numerics`.
+User code never sees them: it uses the classes of :mod:`cosim.boundary_conditions`.
+"""
+
+# Kinds of vessel-end condition.
+END_FLOW = 1            # prescribed Q(t) [m^3/s], positive in +x
+END_PRESSURE = 2        # prescribed p(t) [Pa]
+END_AREA = 3            # prescribed A(t) [m^2]
+END_VELOCITY = 4        # prescribed u(t) [m/s], positive in +x (u = 0: closed end)
+END_NONREFLECTING = 5   # incoming characteristic held at its initial value
+END_RESISTANCE = 6      # terminal resistance: p = P_out + R q
+END_RCR = 7             # three-element Windkessel: p = P_C + R_p q, C dP_C/dt = q - (P_C - P_out)/R_d
+END_PERIODIC = 8        # the two ends of the vessel are joined (verification only)
+
+TIME_DEPENDENT = (END_FLOW, END_PRESSURE, END_AREA, END_VELOCITY)
+
+# Layout of the per-end parameter row (float64[4]) and state row (float64[4]).
+PAR_R = 0          # RESISTANCE: R [Pa s/m^3];  RCR: R_p
+PAR_RD = 1         # RCR: R_d [Pa s/m^3]
+PAR_C = 2          # RCR: C [m^3/Pa]
+PAR_POUT = 3       # RESISTANCE, RCR: P_out [Pa]
+ST_PC = 0          # RCR: capacitor pressure P_C [Pa]
+ST_WIN = 1         # NONREFLECTING: the incoming invariant held fixed [m/s]
+
+# Limiters of the second-order reconstruction.
+LIMITER_MINMOD = 0
+LIMITER_MC = 1
+
+# Status returned by the stepper.
+OK = 0
+FAIL_CFL = 1
+FAIL_AREA = 2      # negative, NaN or out-of-range area, or NaN flow, in a cell
+FAIL_NEWTON = 3    # a vessel-end solve did not converge
+FAIL_EDGE = 4      # a reconstructed edge area is not positive
+
+# Rows of the diagnostics array.
+DIAG_COURANT = 0     # largest Courant number dt max(|u| + sqrt3 gamma) / dx seen
+DIAG_NEWTON = 1      # Newton iterations, all vessel ends
+DIAG_NEWTON_MAX = 2  # most Newton iterations of one solve
+DIAG_VOL_LEFT = 3    # volume that entered through x = 0 [m^3] (integral of Q at the face)
+DIAG_VOL_RIGHT = 4   # volume that left through x = L [m^3]
+DIAG_SIZE = 5

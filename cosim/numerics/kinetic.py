@@ -1,0 +1,272 @@
+"""The kinetic scheme of Audusse, Bristeau & Perthame (paper `alg:update_AXv`), compiled.
+
+Equations (one vessel, SI units)::
+
+    dA/dt + dQ/dx = 0
+    dQ/dt + d(Q^2/A + Pi(A))/dx = (A/rho) dp/dtheta dtheta/dx - A g sin(theta_incl) - K_f Q/A
+
+with ``Pi(A) = int c^2 dA`` (see :mod:`cosim.physics.tube_laws`) and ``theta`` the tube-law
+parameters ``(A0, k, P0)``, constant in each cell.
+
+**Kinetic flux** (paper `eq:define_UV`, ERRATA item 2). A state ``(A, u)`` with
+``s = sqrt(3) gamma``, ``gamma^2 = Pi(A)/A``, splits into a right-going and a left-going part,
+``M+ = max(0, u + s)``, ``M- = max(0, u - s)``, ``N+ = min(0, u + s)``, ``N- = min(0, u - s)``:
+
+    U1 = A (M+^2 - M-^2) / (4 s),   U2 = A (M+^3 - M-^3) / (6 s)
+    V1 = A (N+^2 - N-^2) / (4 s),   V2 = A (N+^3 - N-^3) / (6 s)
+
+and the flux through a face is ``(U1(left) + V1(right), U2(left) + V2(right))``, consistent:
+``F(U, U) = (Q, Q^2/A + Pi(A))``.
+
+**Well-balancing** (hydrostatic reconstruction, Audusse et al. 2004, SIAM J. Sci. Comput. 25:2050;
+for blood vessels Delestre & Lagree 2013, IJNMF 72:177). At rest the pressure head
+``p + rho g z`` is uniform. At a face where the tube-law parameters jump, both sides are mapped to
+one face law (``A0* = min``, ``k* = max``, ``P0* = max`` of the two sides: the narrowest,
+stiffest side, as the highest bottom in shallow water) at the pressure each side has at the face:
+``A-+ = A*(p_face-+)``. The face flux is computed from these states and each side adds the
+correction ``Pi_cell(A_edge) - Pi*(A-+)`` to its momentum flux. A state at rest then sees equal
+and opposite fluxes, and stays at rest to round-off, for both tube laws. Gravity enters the same
+way: edge pressures are shifted hydrostatically from the cell centre to the face, and in-cell the
+centred term ``Pi(A(p - rho g dz/2)) - Pi(A(p + rho g dz/2))`` balances it exactly at rest.
+
+**Second order** (MUSCL-Hancock-free variant): slopes of the head ``p + rho g z`` and of ``u``,
+limited (minmod or monotonised central); edge areas by the linearisation
+``A_edge = A + (p_edge - p) / (dp/dA)`` (exact at rest, second-order accurate otherwise); the
+two-stage Heun (SSP-RK2) integrator is in :mod:`cosim.numerics.stepper`. Cells next to a vessel
+end use zero slopes. Tube-law parameters are piecewise constant per cell, so a continuously
+tapered vessel is represented to first order in its geometry.
+
+**Fast path.** The paper's first-order scheme on a uniform, horizontal vessel needs none of the
+reconstruction: :func:`rhs_first_order_uniform` is the same scheme without it (and a test checks
+that both paths and the numpy twin :mod:`cosim.numerics.kinetic_reference` give the same numbers).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from cosim.numerics.codes import (
+    FAIL_AREA, FAIL_EDGE, LIMITER_MC, OK,
+)
+from cosim.physics.tube_laws import (
+    area, area_in_range, dp_dA, pressure, pressure_integral,
+)
+
+SQRT3 = math.sqrt(3.0)
+
+# Rows of the scratch array used by the general path.
+S_U, S_P, S_DPA, S_AL, S_AR, S_UL, S_UR, S_PL, S_PR, S_SC, S_FA, S_FLQ, S_FRQ = range(13)
+S_DA, S_DQ, S_A1, S_Q1 = 13, 14, 15, 16
+SCRATCH_ROWS = 17
+
+
+@njit(cache=True, inline="always")
+def half_fluxes(A, u, g2):
+    """The kinetic half-fluxes (U1, U2, V1, V2) of a state (A [m^2], u [m/s], gamma^2 [m^2/s^2])."""
+    if A <= 0.0 or g2 <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    s = math.sqrt(3.0 * g2)
+    mp = max(0.0, u + s)
+    mm = max(0.0, u - s)
+    np_ = min(0.0, u + s)
+    nm = min(0.0, u - s)
+    c1 = A / (4.0 * s)
+    c2 = A / (6.0 * s)
+    return (c1 * (mp * mp - mm * mm), c2 * (mp * mp * mp - mm * mm * mm),
+            c1 * (np_ * np_ - nm * nm), c2 * (np_ * np_ * np_ - nm * nm * nm))
+
+
+@njit(cache=True, inline="always")
+def kinetic_flux(Al, ul, g2l, Ar, ur, g2r):
+    """Flux (mass, momentum) through a face between a left and a right state."""
+    U1, U2, _, _ = half_fluxes(Al, ul, g2l)
+    _, _, V1, V2 = half_fluxes(Ar, ur, g2r)
+    return U1 + V1, U2 + V2
+
+
+@njit(cache=True, inline="always")
+def _limit(a, b, limiter):
+    if a * b <= 0.0:
+        return 0.0
+    if limiter == LIMITER_MC:
+        m = 0.5 * (a + b)
+        lim = 2.0 * min(abs(a), abs(b))
+        if abs(m) > lim:
+            return math.copysign(lim, m)
+        return m
+    if abs(a) < abs(b):
+        return a
+    return b
+
+
+@njit(cache=True)
+def max_wave_speed(A, Q, law, A0, K, rho):
+    """max over cells of |u| + sqrt(3) gamma [m/s] (the CFL speed of the kinetic scheme)."""
+    smax = 0.0
+    for i in range(A.shape[0]):
+        a = A[i]
+        g2 = pressure_integral(law, a, A0[i], K[i], rho) / a
+        sp = abs(Q[i] / a) + math.sqrt(3.0 * g2)
+        if sp > smax:
+            smax = sp
+    return smax
+
+
+@njit(cache=True)
+def edges(A, Q, law, A0, K, P0, rho, gsin, dx, order, limiter, periodic, S):
+    """Cell values and reconstructed edge states, into the scratch array S.
+
+    Returns (status, cell, max CFL speed [m/s]).
+    """
+    n = A.shape[0]
+    smax = 0.0
+    for i in range(n):
+        a = A[i]
+        if not area_in_range(law, a, A0[i]):
+            return FAIL_AREA, i, smax
+        u = Q[i] / a
+        if not math.isfinite(u):
+            return FAIL_AREA, i, smax
+        S[S_U, i] = u
+        S[S_P, i] = pressure(law, a, A0[i], K[i], P0[i])
+        S[S_DPA, i] = dp_dA(law, a, A0[i], K[i])
+        g2 = pressure_integral(law, a, A0[i], K[i], rho) / a
+        sp = abs(u) + math.sqrt(3.0 * g2)
+        if sp > smax:
+            smax = sp
+    hyd = 0.5 * rho * gsin * dx  # head difference centre -> face from gravity [Pa]
+    for i in range(n):
+        sh = 0.0
+        su = 0.0
+        if order == 2:
+            if 0 < i < n - 1 or periodic:
+                im = i - 1 if i > 0 else n - 1
+                ip = i + 1 if i < n - 1 else 0
+                sh = _limit(S[S_P, i] - S[S_P, im] + 2.0 * hyd, S[S_P, ip] - S[S_P, i] + 2.0 * hyd,
+                            limiter)
+                su = _limit(S[S_U, i] - S[S_U, im], S[S_U, ip] - S[S_U, i], limiter)
+        p = S[S_P, i]
+        pr = p + 0.5 * sh - hyd
+        pl = p - 0.5 * sh + hyd
+        S[S_PR, i] = pr
+        S[S_PL, i] = pl
+        ar = A[i] + (pr - p) / S[S_DPA, i]
+        al = A[i] + (pl - p) / S[S_DPA, i]
+        if not (ar > 0.0 and al > 0.0):
+            return FAIL_EDGE, i, smax
+        S[S_AR, i] = ar
+        S[S_AL, i] = al
+        S[S_UR, i] = S[S_U, i] + 0.5 * su
+        S[S_UL, i] = S[S_U, i] - 0.5 * su
+        if gsin != 0.0:
+            ahr = A[i] - hyd / S[S_DPA, i]
+            ahl = A[i] + hyd / S[S_DPA, i]
+            S[S_SC, i] = (pressure_integral(law, ahr, A0[i], K[i], rho)
+                          - pressure_integral(law, ahl, A0[i], K[i], rho))
+        else:
+            S[S_SC, i] = 0.0
+    return OK, -1, smax
+
+
+@njit(cache=True)
+def interior_fluxes(law, A0, K, fA0, fK, fP0, fgen, rho, periodic, S):
+    """Fluxes through the interior faces (and the joined face of a periodic vessel).
+
+    Face j lies between cells j-1 and j; for a periodic vessel face 0 joins cell n-1 to cell 0
+    and its parameters are at index 0. Writes S[S_FA] (mass), S[S_FLQ] (momentum seen by the
+    left cell), S[S_FRQ] (seen by the right cell).
+    """
+    n = A0.shape[0]
+    j0 = 0 if periodic else 1
+    for j in range(j0, n):
+        L = j - 1 if j > 0 else n - 1
+        R = j
+        if fgen[j]:
+            am = area(law, S[S_PR, L], fA0[j], fK[j], fP0[j])
+            ap = area(law, S[S_PL, R], fA0[j], fK[j], fP0[j])
+            pim = pressure_integral(law, am, fA0[j], fK[j], rho) if am > 0.0 else 0.0
+            pip = pressure_integral(law, ap, fA0[j], fK[j], rho) if ap > 0.0 else 0.0
+            fa, fq = kinetic_flux(am, S[S_UR, L], pim / am if am > 0.0 else 0.0,
+                                  ap, S[S_UL, R], pip / ap if ap > 0.0 else 0.0)
+            S[S_FA, j] = fa
+            S[S_FLQ, j] = fq + pressure_integral(law, S[S_AR, L], A0[L], K[L], rho) - pim
+            S[S_FRQ, j] = fq + pressure_integral(law, S[S_AL, R], A0[R], K[R], rho) - pip
+        else:
+            am = S[S_AR, L]
+            ap = S[S_AL, R]
+            fa, fq = kinetic_flux(am, S[S_UR, L], pressure_integral(law, am, A0[L], K[L], rho) / am,
+                                  ap, S[S_UL, R], pressure_integral(law, ap, A0[R], K[R], rho) / ap)
+            S[S_FA, j] = fa
+            S[S_FLQ, j] = fq
+            S[S_FRQ, j] = fq
+    if periodic:
+        S[S_FA, n] = S[S_FA, 0]
+        S[S_FLQ, n] = S[S_FLQ, 0]
+        S[S_FRQ, n] = S[S_FRQ, 0]
+
+
+@njit(cache=True)
+def boundary_face_flux(law, a_face, u_face, A0, K, rho, j, S):
+    """Physical flux F(U*) of a vessel-end state through end face j (0 or n)."""
+    fa = a_face * u_face
+    fq = fa * u_face + pressure_integral(law, a_face, A0, K, rho)
+    S[S_FA, j] = fa
+    S[S_FLQ, j] = fq
+    S[S_FRQ, j] = fq
+
+
+@njit(cache=True)
+def assemble(Q, kf, dx, S, dA, dQ):
+    """dA/dt, dQ/dt of every cell from the face fluxes in S (friction -K_f Q/A included)."""
+    n = Q.shape[0]
+    for i in range(n):
+        dA[i] = -(S[S_FA, i + 1] - S[S_FA, i]) / dx
+        dQ[i] = (-(S[S_FLQ, i + 1] - S[S_FRQ, i]) + S[S_SC, i]) / dx - kf * S[S_U, i]
+
+
+@njit(cache=True)
+def rhs_first_order_uniform(A, Q, law, A0, K, rho, kf, dx, fa_left, fq_left, fa_right, fq_right,
+                            dA, dQ):
+    """The paper's first-order update (`alg:update_AXv`) for a uniform, horizontal vessel.
+
+    Writes dA/dt and dQ/dt given the end-face fluxes. Returns (status, cell, max CFL speed).
+    One pass over the cells; each cell's half-fluxes are computed once.
+    """
+    n = A.shape[0]
+    smax = 0.0
+    fa_prev = fa_left
+    fq_prev = fq_left
+    a = A[0]
+    if not area_in_range(law, a, A0[0]):
+        return FAIL_AREA, 0, smax
+    u = Q[0] / a
+    g2 = pressure_integral(law, a, A0[0], K[0], rho) / a
+    U1, U2, V1, V2 = half_fluxes(a, u, g2)
+    for i in range(n):
+        sp = abs(u) + math.sqrt(3.0 * g2)
+        if sp > smax:
+            smax = sp
+        if i < n - 1:
+            an = A[i + 1]
+            if not area_in_range(law, an, A0[i + 1]):
+                return FAIL_AREA, i + 1, smax
+            un = Q[i + 1] / an
+            g2n = pressure_integral(law, an, A0[i + 1], K[i + 1], rho) / an
+            U1n, U2n, V1n, V2n = half_fluxes(an, un, g2n)
+            fa = U1 + V1n
+            fq = U2 + V2n
+        else:
+            fa = fa_right
+            fq = fq_right
+        dA[i] = -(fa - fa_prev) / dx
+        dQ[i] = -(fq - fq_prev) / dx - kf * u
+        if not math.isfinite(dQ[i]):
+            return FAIL_AREA, i, smax
+        fa_prev = fa
+        fq_prev = fq
+        if i < n - 1:
+            a, u, g2 = an, un, g2n
+            U1, U2, V1, V2 = U1n, U2n, V1n, V2n
+    return OK, -1, smax

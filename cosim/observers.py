@@ -1,0 +1,170 @@
+"""Observers: probes that record, and the rules that stop a run.
+
+They are called by :func:`cosim.run.run` at every sample time (a fixed interval that is a whole
+number of steps). Probes keep their samples in arrays that grow geometrically, so a run's memory
+is what its samples take and nothing more.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cosim.errors import InputError
+
+QUANTITIES = ("A", "Q", "u", "P")
+UNITS = {"A": "m^2", "Q": "m^3/s", "u": "m/s", "P": "Pa"}
+
+
+@dataclass(frozen=True)
+class Probe:
+    """Records A, Q, u and P at position ``x`` [m] of a vessel."""
+
+    name: str
+    x: float
+    vessel: str | None = None
+
+
+class SampleSeries:
+    """Growable sample storage: times and (quantity, probe) values."""
+
+    def __init__(self, n_probes: int, capacity: int = 1024):
+        self.n = 0
+        self._t = np.empty(capacity)
+        self._v = np.empty((capacity, len(QUANTITIES), n_probes))
+
+    def append(self, t: float, values: np.ndarray):
+        if self.n == self._t.shape[0]:
+            self._t = np.resize(self._t, 2 * self.n)
+            self._v = np.concatenate((self._v, np.empty_like(self._v)), axis=0)
+        self._t[self.n] = t
+        self._v[self.n] = values
+        self.n += 1
+
+    @property
+    def t(self) -> np.ndarray:
+        return self._t[:self.n]
+
+    def values(self, quantity: str) -> np.ndarray:
+        """(samples, probes) array of one quantity."""
+        return self._v[:self.n, QUANTITIES.index(quantity), :]
+
+
+class StopRule:
+    """Decides, after each sample, whether the run is over."""
+
+    reason = ""
+
+    def check(self, t: float, series: SampleSeries) -> bool:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def report(self) -> dict:
+        return {}
+
+
+@dataclass
+class StopAtTime(StopRule):
+    """Stop at time ``t_end`` [s]."""
+
+    t_end: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.t_end) and self.t_end > 0):
+            raise InputError("end time must be positive", key="t_end", value=self.t_end)
+
+    def check(self, t, series):
+        if t >= self.t_end * (1 - 1e-12):
+            self.reason = f"reached t_end = {self.t_end:g} s"
+            return True
+        return False
+
+
+@dataclass
+class StopAfterCycles(StopRule):
+    """Stop after ``cycles`` cardiac cycles of length ``period`` [s]."""
+
+    period: float
+    cycles: int
+
+    def __post_init__(self):
+        if not (math.isfinite(self.period) and self.period > 0):
+            raise InputError("cardiac period must be positive", key="period", value=self.period)
+        if not (isinstance(self.cycles, int) and self.cycles >= 1):
+            raise InputError("number of cycles must be a positive integer", key="cycles",
+                             value=self.cycles)
+
+    def check(self, t, series):
+        if t >= self.cycles * self.period * (1 - 1e-12):
+            self.reason = f"ran {self.cycles} cycles"
+            return True
+        return False
+
+
+@dataclass
+class PeriodicState(StopRule):
+    """Stop when the probed pressure repeats from one cycle to the next.
+
+    After each complete cycle ``k`` the change is
+    ``delta_k = max over probes and samples |P_k(t) - P_{k-1}(t)| / (max P_k - min P_k)``
+    (relative to the pulse pressure); the run stops when ``delta_k <= tolerance``, or fails to
+    converge after ``max_cycles`` (the run then stops, and the summary says so).
+    """
+
+    period: float
+    tolerance: float = 1e-3
+    max_cycles: int = 50
+    min_cycles: int = 2
+    history: list = field(default_factory=list)
+    converged: bool = False
+    _samples_per_cycle: int = 0
+
+    def __post_init__(self):
+        if not (math.isfinite(self.period) and self.period > 0):
+            raise InputError("cardiac period must be positive", key="period", value=self.period)
+        if not (math.isfinite(self.tolerance) and self.tolerance > 0):
+            raise InputError("periodic-state tolerance must be positive", key="tolerance",
+                             value=self.tolerance)
+        if not (isinstance(self.max_cycles, int) and self.max_cycles >= 2):
+            raise InputError("max_cycles must be an integer >= 2", key="max_cycles",
+                             value=self.max_cycles)
+
+    def bind(self, sample_interval: float):
+        m = self.period / sample_interval
+        if abs(m - round(m)) > 1e-6 * m:
+            raise InputError("the cardiac period is not a whole number of sample intervals",
+                             key="sample_interval", value=sample_interval,
+                             allowed=f"a divisor of the period {self.period:g} s")
+        self._samples_per_cycle = int(round(m))
+
+    def check(self, t, series):
+        m = self._samples_per_cycle
+        # series holds the sample at t = 0 first, so cycle k ends at index k m.
+        if series.n < 1 or (series.n - 1) % m != 0 or series.n - 1 < m:
+            return False
+        k = (series.n - 1) // m
+        if k < 2:
+            return False
+        P = series.values("P")
+        cur = P[(k - 1) * m + 1:k * m + 1]
+        prev = P[(k - 2) * m + 1:(k - 1) * m + 1]
+        span = np.maximum(cur.max(axis=0) - cur.min(axis=0), 1e-12)
+        delta = float(np.max(np.abs(cur - prev).max(axis=0) / span))
+        self.history.append(delta)
+        if k >= self.min_cycles and delta <= self.tolerance:
+            self.converged = True
+            self.reason = (f"periodic state after {k} cycles (change {delta:.3g} <= "
+                           f"{self.tolerance:g})")
+            return True
+        if k >= self.max_cycles:
+            self.reason = (f"no periodic state after {k} cycles (last change {delta:.3g} > "
+                           f"{self.tolerance:g})")
+            return True
+        return False
+
+    def report(self):
+        return {"periodic_state_reached": self.converged,
+                "cycle_to_cycle_change": self.history[-1] if self.history else None,
+                "cycle_to_cycle_history": list(self.history),
+                "tolerance": self.tolerance}

@@ -1,0 +1,150 @@
+"""The run loop: step the solver between sample times, record, and stop by rule.
+
+Sample times are ``t0 + j * sample_interval``; each interval is a whole number of steps (an
+automatic step is chosen to divide it, a fixed one must). After each interval the probes record
+and the stop rule decides. A numerical failure stops the run; what was recorded until then is
+kept on the exception (``err.partial``) so that nothing already computed is lost.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from cosim import __version__
+from cosim.errors import InputError, NumericalError
+from cosim.observers import PeriodicState, Probe, SampleSeries, StopRule
+from cosim.solver import VesselSolver
+
+ProgressCallback = Callable[[dict], None]
+
+
+@dataclass
+class RunResult:
+    """What a run produced: samples, the stop rule's verdict, counters and timings."""
+
+    solver: VesselSolver
+    probes: list[Probe]
+    series: SampleSeries
+    stop: StopRule
+    sample_interval: float
+    period: float | None
+    wall_time: float
+    status: str = "ok"
+    error: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    def last_cycle(self) -> slice:
+        """Sample indices of the last complete cardiac cycle (the whole run if no period)."""
+        n = self.series.n
+        if self.period is None:
+            return slice(0, n)
+        m = int(round(self.period / self.sample_interval))
+        if n - 1 < m:
+            return slice(0, n)
+        return slice(n - 1 - m, n)
+
+    def probe(self, name: str) -> dict:
+        j = [p.name for p in self.probes].index(name)
+        return {"t": self.series.t, **{q: self.series.values(q)[:, j] for q in ("A", "Q", "u", "P")}}
+
+    def summary(self) -> dict:
+        s = self.solver
+        t_end = float(self.series.t[-1]) if self.series.n else s.t
+        d = {
+            "status": self.status,
+            "error": self.error,
+            "stop_reason": self.stop.reason,
+            "t_end_s": t_end,
+            "cycles_run": (t_end / self.period) if self.period else None,
+            "period_s": self.period,
+            "wall_time_s": self.wall_time,
+            "scheme": {"order": s.order, "limiter": s.limiter if s.order == 2 else None,
+                       "cfl_target": None if s.fixed_dt else s.cfl, "cfl_limit": s.cfl_limit,
+                       "fixed_dt": s.fixed_dt, "fast_path": s.fast},
+            "counters": s.counters(),
+            "vessel": {"name": s.vessel.name, "length_m": s.vessel.length,
+                       "cells": s.vessel.n_cells, "dx_m": s.vessel.dx},
+            "sample_interval_s": self.sample_interval,
+            "samples": self.series.n,
+            "versions": _versions(),
+        }
+        d.update(self.stop.report())
+        d.update(self.extra)
+        return d
+
+
+def _versions() -> dict:
+    import numba
+    import numpy
+    import platform
+    import scipy
+    return {"cosim": __version__, "python": platform.python_version(), "numpy": numpy.__version__,
+            "numba": numba.__version__, "scipy": scipy.__version__}
+
+
+def steps_per_interval(solver: VesselSolver, interval: float) -> int:
+    """Make the step divide the sample interval; returns the steps per interval."""
+    if not (math.isfinite(interval) and interval > 0):
+        raise InputError("sample interval must be positive", key="sample_interval", value=interval)
+    if solver.fixed_dt:
+        m = interval / solver.dt
+        if abs(m - round(m)) > 1e-6 * m or round(m) < 1:
+            raise InputError(
+                "the sample interval is not a whole number of time steps", key="sample_interval",
+                value=interval, allowed=f"a multiple of dt = {solver.dt:g} s")
+        return int(round(m))
+    m = max(1, math.ceil(interval / solver.dt * (1 - 1e-12)))
+    solver.set_dt(interval / m, counted=False)
+    return m
+
+
+def run(solver: VesselSolver, *, probes: list[Probe], stop: StopRule, sample_interval: float,
+        period: float | None = None, progress: ProgressCallback | None = None,
+        progress_every: float = 1.0) -> RunResult:
+    """Run until the stop rule says so. See the module doc."""
+    for p in probes:
+        if not (0.0 <= p.x <= solver.vessel.length * (1 + 1e-12)):
+            raise InputError(f"probe {p.name!r} lies outside the vessel", key="x", value=p.x,
+                             allowed=f"0 <= x <= {solver.vessel.length:g} m")
+    if isinstance(stop, PeriodicState):
+        stop.bind(sample_interval)
+    m = steps_per_interval(solver, sample_interval)
+    xs = np.array([p.x for p in probes])
+    series = SampleSeries(len(probes))
+    t_wall = time.perf_counter()
+    last_report = t_wall
+    result = RunResult(solver, probes, series, stop, sample_interval, period, 0.0)
+
+    def record():
+        A, Q, u, P = solver.sample(xs)
+        series.append(solver.t, np.array([A, Q, u, P]))
+
+    try:
+        record()
+        while True:
+            solver.advance_chunk(m)
+            m = int(round(sample_interval / solver.dt))
+            record()
+            done = stop.check(solver.t, series)
+            now = time.perf_counter()
+            if progress is not None and (done or now - last_report >= progress_every):
+                last_report = now
+                info = {"t": solver.t, "wall": now - t_wall, "period": period,
+                        "change": getattr(stop, "history", [None])[-1] if getattr(stop, "history", None) else None,
+                        "steps": solver.steps_total, "done": done}
+                progress(info)
+            if done:
+                break
+    except NumericalError as err:
+        result.wall_time = time.perf_counter() - t_wall
+        result.status, result.error = "failed", str(err)
+        stop.reason = "numerical failure"
+        err.partial = result
+        raise
+    result.wall_time = time.perf_counter() - t_wall
+    return result

@@ -1,0 +1,439 @@
+"""Scenario files (YAML): one file describes a whole run. Reference: ``docs/scenario-format.md``.
+
+Loading validates strictly (pydantic models with unknown keys forbidden): every error names the
+file, the key path, the value and what is allowed. Values may carry units; plain numbers are in
+the key's documented default unit. The result is an immutable :class:`Scenario` that builds the
+solver, the probes and the stop rule.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal, Optional, Union
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+
+from cosim import boundary_conditions as bc
+from cosim.errors import InputError
+from cosim.observers import PeriodicState, Probe, StopAfterCycles, StopAtTime
+from cosim.physics.blood import Blood
+from cosim.solver import VesselSolver
+from cosim.units import to_si
+from cosim.vessel import Vessel
+
+
+def _q(unit: str):
+    def convert(v):
+        if v is None:
+            return v
+        return to_si(v, unit)
+    return BeforeValidator(convert)
+
+
+Length = Annotated[float, _q("m")]
+Area_ = Annotated[float, _q("m^2")]
+Time = Annotated[float, _q("s")]
+Pressure_ = Annotated[float, _q("Pa")]
+Flow_ = Annotated[float, _q("m^3/s")]
+Velocity_ = Annotated[float, _q("m/s")]
+Density = Annotated[float, _q("kg/m^3")]
+Viscosity = Annotated[float, _q("Pa*s")]
+Beta = Annotated[float, _q("Pa/m")]
+Resistance_ = Annotated[float, _q("Pa*s/m^3")]
+Compliance = Annotated[float, _q("m^3/Pa")]
+Angle = Annotated[float, _q("degree")]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class BloodSpec(Strict):
+    rho: Density = 1060.0
+    mu: Viscosity = 0.004
+    profile_order: float = Field(9.0, gt=0)
+    friction: Optional[Annotated[float, _q("m^2/s")]] = None
+
+
+class VesselSpec(Strict):
+    name: str = Field(min_length=1)
+    law: Literal["artery", "vein"] = "artery"
+    length: Length
+    dx: Length
+    radius: Optional[Length] = None
+    radius_in: Optional[Length] = None
+    radius_out: Optional[Length] = None
+    A0: Optional[Area_] = None
+    beta: Optional[Beta] = None
+    E: Optional[Pressure_] = None
+    h0: Optional[Length] = None
+    K: Optional[Pressure_] = None
+    P0: Pressure_ = 0.0
+    inclination: Angle = 0.0
+
+
+class TableWaveform(Strict):
+    table: str
+    unit: Optional[str] = None
+    time_unit: str = "s"
+
+
+class GaussianWaveform(Strict):
+    gaussian: "GaussianParams"
+
+
+class GaussianParams(Strict):
+    amplitude: float
+    center: Time
+    width: Time = Field(description="standard deviation sigma [s]")
+    baseline: float = 0.0
+
+
+GaussianWaveform.model_rebuild()
+
+WaveformSpec = Union[float, str, TableWaveform, GaussianWaveform]
+
+
+class _EndBase(Strict):
+    pass
+
+
+class FlowEnd(_EndBase):
+    type: Literal["flow"]
+    flow: WaveformSpec
+
+
+class PressureEnd(_EndBase):
+    type: Literal["pressure"]
+    pressure: WaveformSpec
+
+
+class AreaEnd(_EndBase):
+    type: Literal["area"]
+    area: WaveformSpec
+
+
+class VelocityEnd(_EndBase):
+    type: Literal["velocity"]
+    velocity: WaveformSpec
+
+
+class ClosedEnd(_EndBase):
+    type: Literal["closed"]
+
+
+class NonReflectingEnd(_EndBase):
+    type: Literal["nonreflecting"]
+
+
+class ResistanceEnd(_EndBase):
+    type: Literal["resistance"]
+    R: Resistance_
+    P_out: Pressure_ = 0.0
+
+
+class RCREnd(_EndBase):
+    type: Literal["rcr"]
+    R_p: Resistance_
+    R_d: Resistance_
+    C: Compliance
+    P_out: Pressure_ = 0.0
+    P_C0: Optional[Pressure_] = None
+
+
+EndSpec = Annotated[Union[FlowEnd, PressureEnd, AreaEnd, VelocityEnd, ClosedEnd, NonReflectingEnd,
+                          ResistanceEnd, RCREnd], Field(discriminator="type")]
+
+
+class NumericsSpec(Strict):
+    order: Literal[1, 2] = 2
+    limiter: Literal["minmod", "mc"] = "mc"
+    cfl: Optional[float] = Field(None, gt=0, le=1)
+    dt: Optional[Time] = None
+
+
+class ProbeSpec(Strict):
+    name: str = Field(min_length=1)
+    x: Length
+
+
+class PeriodicSpec(Strict):
+    tolerance: float = Field(1e-3, gt=0)
+    max_cycles: int = Field(30, ge=2)
+
+
+class RunSpec(Strict):
+    period: Optional[Time] = None
+    t_end: Optional[Time] = None
+    cycles: Optional[int] = Field(None, ge=1)
+    periodic: Optional[PeriodicSpec] = None
+    sample_interval: Time = 1e-3
+
+
+class OutputSpec(Strict):
+    plots: bool = True
+
+
+class ScenarioSpec(Strict):
+    name: str = Field(min_length=1)
+    description: str = ""
+    blood: BloodSpec = BloodSpec()
+    vessels: list[VesselSpec] = Field(min_length=1)
+    inlet: EndSpec
+    outlet: EndSpec
+    numerics: NumericsSpec = NumericsSpec()
+    probes: list[ProbeSpec] = []
+    run: RunSpec
+    output: OutputSpec = OutputSpec()
+
+
+_TYPES = {"flow": ("flow", bc.Flow, "m^3/s"), "pressure": ("pressure", bc.Pressure, "Pa"),
+          "area": ("area", bc.Area, "m^2"), "velocity": ("velocity", bc.Velocity, "m/s")}
+
+
+class Scenario:
+    """A validated scenario, ready to build its run."""
+
+    def __init__(self, spec: ScenarioSpec, path: Path):
+        self.spec, self.path, self.base = spec, path, path.parent
+        if len(spec.vessels) != 1:
+            raise InputError("this version runs single-vessel scenarios; networks of vessels "
+                             "joined at junctions are not supported yet", source=str(path),
+                             key="vessels", value=f"{len(spec.vessels)} vessels", allowed="1 vessel")
+        self.blood = Blood(spec.blood.rho, spec.blood.mu, spec.blood.profile_order,
+                           spec.blood.friction)
+        self.vessel = self._vessel(spec.vessels[0], "vessels[0]")
+        self.inlet = self._end(spec.inlet, "inlet")
+        self.outlet = self._end(spec.outlet, "outlet")
+        self.period = self._period()
+        self.stop = self._stop()
+
+    def _err(self, what, key, value=None, allowed=None):
+        return InputError(what, source=str(self.path), key=key, value=value, allowed=allowed)
+
+    def _vessel(self, v: VesselSpec, key: str) -> Vessel:
+        shapes = [k for k in ("radius", "A0") if getattr(v, k) is not None]
+        taper = v.radius_in is not None or v.radius_out is not None
+        if len(shapes) + taper != 1 or (taper and (v.radius_in is None or v.radius_out is None)):
+            raise self._err("give the vessel's size as one of: radius, A0, or radius_in and "
+                            "radius_out (a linear taper)", f"{key}.radius",
+                            allowed="radius | A0 | radius_in + radius_out")
+        for k in ("radius", "radius_in", "radius_out", "A0"):
+            val = getattr(v, k)
+            if val is not None and not val > 0:
+                raise self._err("must be positive", f"{key}.{k}", val, "> 0")
+        if v.radius is not None:
+            A0: Any = math.pi * v.radius**2
+        elif v.A0 is not None:
+            A0 = v.A0
+        else:
+            r_in, r_out, L = v.radius_in, v.radius_out, v.length
+            A0 = lambda x: math.pi * (r_in + (r_out - r_in) * x / L) ** 2  # noqa: E731
+        try:
+            if v.law == "artery":
+                if v.K is not None:
+                    raise self._err("K is the stiffness of a vein; an artery takes beta or E and h0",
+                                    f"{key}.K", v.K)
+                if v.beta is None and (v.E is None or v.h0 is None):
+                    raise self._err("an artery needs beta, or E and h0", f"{key}.beta",
+                                    allowed="beta [Pa/m] | E [Pa] + h0 [m]")
+                return Vessel.artery(v.name, v.length, v.dx, A0, v.beta, E=v.E, h0=v.h0, P0=v.P0,
+                                     inclination=v.inclination)
+            if v.K is None or v.beta is not None or v.E is not None:
+                raise self._err("a vein needs its stiffness K (and no beta, E)", f"{key}.K",
+                                allowed="K [Pa]")
+            return Vessel.vein(v.name, v.length, v.dx, A0, v.K, P0=v.P0, inclination=v.inclination)
+        except InputError as err:
+            if err.source == str(self.path):
+                raise
+            raise self._err(str(err), key) from None
+
+    def _waveform(self, w, unit: str, key: str) -> bc.Waveform:
+        if isinstance(w, (int, float)) or isinstance(w, str):
+            try:
+                return bc.Constant(to_si(w, unit))
+            except InputError as err:
+                raise self._err(str(err), key, w) from None
+        if isinstance(w, TableWaveform):
+            from cosim.units import registry
+            path = (self.base / w.table)
+            scale = to_si(f"1 {w.unit}", unit, key=f"{key}.unit") if w.unit else 1.0
+            tscale = to_si(f"1 {w.time_unit}", "s", key=f"{key}.time_unit")
+            del registry
+            return bc.PeriodicTable.from_file(path, scale=scale, time_scale=tscale)
+        g = w.gaussian
+        amp, base = to_si(g.amplitude, unit), to_si(g.baseline, unit)
+        return bc.FunctionWaveform(
+            lambda t: base + amp * np.exp(-0.5 * ((t - g.center) / g.width) ** 2),
+            name=f"gaussian({key})")
+
+    def _end(self, e, key: str) -> bc.EndCondition:
+        if e.type in _TYPES:
+            field, cls, unit = _TYPES[e.type]
+            return cls(self._waveform(getattr(e, field), unit, f"{key}.{field}"))
+        try:
+            if e.type == "closed":
+                return bc.Closed()
+            if e.type == "nonreflecting":
+                return bc.NonReflecting()
+            if e.type == "resistance":
+                return bc.Resistance(e.R, e.P_out)
+            return bc.RCR(e.R_p, e.R_d, e.C, e.P_out, e.P_C0)
+        except InputError as err:
+            raise self._err(str(err), f"{key}.{err.key}") from None
+
+    def _period(self) -> float | None:
+        r = self.spec.run
+        if r.period is not None:
+            if not r.period > 0:
+                raise self._err("must be positive", "run.period", r.period)
+            return r.period
+        for end in (self.inlet, self.outlet):
+            p = getattr(end.waveform, "period", None)
+            if p:
+                return p
+        return None
+
+    def _stop(self):
+        r = self.spec.run
+        given = [k for k in ("t_end", "cycles", "periodic") if getattr(r, k) is not None]
+        if len(given) != 1:
+            raise self._err("give exactly one stopping rule", "run",
+                            ", ".join(given) or "none", "t_end | cycles | periodic")
+        if r.t_end is not None:
+            return StopAtTime(r.t_end)
+        if self.period is None:
+            raise self._err("a stop by cycles needs the cardiac period (no inlet table gives it)",
+                            "run.period", allowed="a period in s")
+        if r.cycles is not None:
+            return StopAfterCycles(self.period, r.cycles)
+        return PeriodicState(self.period, r.periodic.tolerance, r.periodic.max_cycles)
+
+    def solver(self) -> VesselSolver:
+        n = self.spec.numerics
+        return VesselSolver(self.vessel, self.blood, self.inlet, self.outlet, order=n.order,
+                            limiter=n.limiter, dt=n.dt, cfl=n.cfl)
+
+    def probes(self) -> list[Probe]:
+        """The standard points x = 0, L/4, L/2, 3L/4, L of the vessel, then the user's probes."""
+        v = self.vessel
+        std = [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name) for i in range(5)]
+        user = []
+        for i, p in enumerate(self.spec.probes):
+            if not (0 <= p.x <= v.length):
+                raise self._err(f"probe {p.name!r} lies outside the vessel", f"probes[{i}].x",
+                                p.x, f"0 <= x <= {v.length:g} m")
+            user.append(Probe(p.name, p.x, v.name))
+        return std + user
+
+
+def load(path: str | Path) -> Scenario:
+    """Read and validate a scenario file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("scenario file not found", source=str(path))
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise InputError(f"not valid YAML: {err}", source=str(path)) from None
+    if not isinstance(data, dict):
+        raise InputError("a scenario file must be a YAML mapping of keys to values",
+                         source=str(path))
+    try:
+        spec = ScenarioSpec.model_validate(data)
+    except ValidationError as err:
+        raise InputError(_describe(err, data), source=str(path)) from None
+    return Scenario(spec, path)
+
+
+def _describe(err: ValidationError, data) -> str:
+    """The most specific validation error, as 'key: what (got value); allowed: ...'."""
+    errors = err.errors()
+    e = max(errors, key=lambda x: (len(_clean(x["loc"])), x["type"] == "extra_forbidden"))
+    loc = e["loc"]
+    key = _key(loc)
+    if e["type"] == "extra_forbidden":
+        allowed = _allowed_keys(_clean(loc)[:-1], data)
+        hint = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        msg = f"{key}: unknown key"
+        if hint:
+            msg += f" (did you mean {hint[0]!r}?)"
+        return msg + f"; allowed keys here: {', '.join(allowed)}"
+    if e["type"] == "missing":
+        return f"{key}: missing value"
+    if e["type"] in ("union_tag_invalid", "union_tag_not_found"):
+        inp = e["input"].get("type") if isinstance(e["input"], dict) else e["input"]
+        return (f"{key}.type: unknown or missing end-condition type (got {inp!r}); allowed: "
+                + ", ".join(_END_BY_TYPE))
+    msg = e["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    inp = e.get("input")
+    shown = "" if isinstance(inp, (dict, list)) or "(got" in msg else f" (got {inp!r})"
+    return f"{key}: {msg}{shown}"
+
+
+def _clean(loc) -> tuple:
+    """The location without the union-member tags that pydantic inserts."""
+    out = []
+    for part in loc:
+        if isinstance(part, str) and ("[" in part or part in ("float", "str", "int", "bool")
+                                      or part[:1].isupper()):
+            continue
+        if out and out[-1] in ("inlet", "outlet") and part in _END_BY_TYPE:
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def _key(loc) -> str:
+    out = ""
+    for part in _clean(loc):
+        out += f"[{part}]" if isinstance(part, int) else ("." if out else "") + str(part)
+    return out
+
+
+def _allowed_keys(loc, data) -> list[str]:
+    model: Any = ScenarioSpec
+    node = data
+    for part in loc:
+        if isinstance(part, int):
+            node = node[part] if isinstance(node, list) and part < len(node) else None
+            continue
+        fields = getattr(model, "model_fields", {})
+        if part in fields:
+            ann = fields[part].annotation
+            node = node.get(part) if isinstance(node, dict) else None
+            model = _model_of(ann, node)
+        else:
+            # a discriminated-union tag in the location (e.g. 'rcr'): pick that member
+            model = _END_BY_TYPE.get(part, model)
+    return list(getattr(model, "model_fields", {}).keys())
+
+
+_END_BY_TYPE = {c.model_fields["type"].annotation.__args__[0]: c
+                for c in (FlowEnd, PressureEnd, AreaEnd, VelocityEnd, ClosedEnd, NonReflectingEnd,
+                          ResistanceEnd, RCREnd)}
+
+
+def _model_of(ann, node):
+    import typing
+    args = typing.get_args(ann)
+    origin = typing.get_origin(ann)
+    if isinstance(ann, type) and issubclass(ann, BaseModel):
+        return ann
+    if origin is list and args:
+        return _model_of(args[0], None)
+    if origin is typing.Annotated:
+        return _model_of(args[0], node)
+    for a in args:
+        m = _model_of(a, node)
+        if m is not None and isinstance(node, dict) and "type" in node:
+            return _END_BY_TYPE.get(node["type"], m)
+        if m is not None:
+            return m
+    return None

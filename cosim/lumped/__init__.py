@@ -1,0 +1,13 @@
+"""The 0-D (lumped) side of cosim: Modelica organ and terminal models turned into FMUs.
+
+Modules, one job each:
+
+- :mod:`cosim.lumped.model`: the symbolic model (explicit ODE with outputs) shared by all routes.
+- :mod:`cosim.lumped.translate`: Modelica source -> rumoca -> Base Modelica -> CasADi ``DaeBuilder``.
+- :mod:`cosim.lumped.fallback`: the same models built symbolically with CasADi in Python.
+- :mod:`cosim.lumped.codegen`: C code of the model functions and Jacobians (CasADi) and tables.
+- :mod:`cosim.lumped.fmi_xml`: ``modelDescription.xml`` for FMI 2.0 and FMI 3.0.
+- :mod:`cosim.lumped.package`: compile with the system C compiler and zip reproducibly.
+- :mod:`cosim.lumped.build`: ``build_fmus`` (the ``cosim build-fmus`` command) and the manifest.
+- :mod:`cosim.lumped.parameter_sets`: named parameter sets of the models.
+"""

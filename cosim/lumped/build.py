@@ -1,0 +1,229 @@
+"""``cosim build-fmus``: build every model of ``modelica/`` into FMI 2.0 and FMI 3.0 FMUs.
+
+For each model class:
+
+1. translate the Modelica source (rumoca -> Base Modelica -> CasADi, :mod:`.translate`);
+   if that fails and a Python fallback exists (:mod:`.fallback`), use the fallback and say so;
+2. generate the C code of the model functions and Jacobians with CasADi (:mod:`.codegen`);
+3. for FMI 2.0 (Model Exchange + Co-Simulation) and FMI 3.0 (Co-Simulation + Model Exchange):
+   write ``modelDescription.xml`` (:mod:`.fmi_xml`), compile the sources with the system C
+   compiler and zip the FMU with its sources (:mod:`.package`).
+
+``out_dir`` receives ``fmi2/<id>.fmu``, ``fmi3/<id>.fmu`` (``<id>`` is the class name with
+``_`` for ``.``), ``parameter_sets.json`` (named parameter sets read from
+``Cosim.ParameterSets``) and ``manifest.json`` (sha256, FMI version, tools and versions,
+source file of every FMU). No time stamps are written: the same sources and tools give
+byte-identical outputs.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+import re
+import sys
+import tempfile
+from importlib import metadata
+from pathlib import Path
+from typing import Callable
+
+import casadi as ca
+
+from . import codegen, fmi_xml, package
+from .errors import BuildError
+from .fallback import FALLBACKS
+from .model import LumpedModel
+from .translate import load_rumoca, rumoca_version, translate
+
+#: the model classes built into FMUs
+MODELS = (
+    "Cosim.Terminals.RCR",
+    "Cosim.Terminals.RCRPressureInput",
+    "Cosim.Terminals.Resistance",
+    "Cosim.Organs.Liver",
+)
+FMI_VERSIONS = ("2.0", "3.0")
+PARAMETER_SET_PACKAGE = "Cosim.ParameterSets"
+
+
+def repo_root() -> Path:
+    return Path(__file__).resolve().parents[2]
+
+
+def default_modelica_root() -> Path:
+    return repo_root() / "modelica"
+
+
+def cosim_version() -> str:
+    try:
+        return metadata.version("cosim")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        return "unknown"
+
+
+def tool_versions() -> dict[str, str]:
+    import fmpy
+
+    return {
+        "cosim": cosim_version(),
+        "python": platform.python_version(),
+        "rumoca": rumoca_version(),
+        "casadi": ca.__version__,
+        "fmi_headers": f"fmpy {fmpy.__version__} c-code",
+        "cc": package.compiler_version(),
+    }
+
+
+def source_file(mo_root: Path, class_name: str) -> Path:
+    """The .mo file of a class in a directory-structured package."""
+    path = mo_root.joinpath(*class_name.split(".")).with_suffix(".mo")
+    if not path.is_file():
+        raise BuildError(f"{class_name}: no source file {path}")
+    return path
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def package_hash(mo_root: Path, top: str = "Cosim") -> str:
+    """sha256 over every file of the Modelica package (paths and contents)."""
+    h = hashlib.sha256()
+    for f in sorted((mo_root / top).rglob("*")):
+        if f.is_file():
+            h.update(f.relative_to(mo_root).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
+def load_model(class_name: str, mo_root: Path, log: Callable[[str], None] = print) -> LumpedModel:
+    """The symbolic model of ``class_name``: translated, or the Python fallback if that fails."""
+    try:
+        return translate(mo_root, class_name)
+    except BuildError as e:
+        if class_name not in FALLBACKS:
+            raise
+        log(f"warning: {e}\n  -> using the CasADi model built in Python "
+            f"(cosim.lumped.fallback) for {class_name}")
+        model = FALLBACKS[class_name]()
+        model.notes.append(f"translation failed: {e}")
+        return model
+
+
+def generation_tool(model: LumpedModel, tools: dict[str, str]) -> str:
+    route = ("rumoca " + tools["rumoca"] + " + CasADi " + tools["casadi"]
+             if model.route == "rumoca+casadi" else "CasADi " + tools["casadi"] + " (Python fallback)")
+    return f"cosim {tools['cosim']} build-fmus ({route}; own FMI implementation)"
+
+
+def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[str, str]) -> Path:
+    """Build one FMU of ``model`` for ``fmi_version`` into ``out_dir``; return its path."""
+    ident = fmi_xml.model_identifier(model)
+    tool = generation_tool(model, tools)
+    with tempfile.TemporaryDirectory(prefix="cosim-fmu-") as tmp:
+        src = Path(tmp) / "sources"
+        c_files, guid = codegen.write_sources(model, src, fmi_version)
+        files: dict[str, bytes] = {}
+        if fmi_version == "2.0":
+            xml = fmi_xml.model_description_fmi2(model, guid, tool, tools["cosim"], c_files)
+        else:
+            xml = fmi_xml.model_description_fmi3(model, guid, tool, tools["cosim"])
+            (src / "buildDescription.xml").write_text(fmi_xml.build_description_fmi3(model, c_files))
+        files["modelDescription.xml"] = xml.encode()
+        for f in sorted(src.iterdir()):
+            files[f"sources/{f.name}"] = f.read_bytes()
+        binary = package.compile_shared(src, c_files, ident, model.class_name)
+        files[f"binaries/{package.PLATFORM[fmi_version]}/{ident}.so"] = binary
+    path = out_dir / f"fmi{fmi_version[0]}" / f"{ident}.fmu"
+    package.write_fmu(path, files)
+    return path
+
+
+def parameter_sets(mo_root: Path) -> dict[str, dict]:
+    """Named parameter sets: the classes of ``Cosim.ParameterSets``, flattened by rumoca.
+
+    Each is a model that only ``extends`` a base model with parameter modifications; the
+    result maps the class name to its base class, description, source and parameter values.
+    """
+    folder = mo_root.joinpath(*PARAMETER_SET_PACKAGE.split("."))
+    order = (folder / "package.order").read_text().split()
+    sets = {}
+    for name in order:
+        path = folder / f"{name}.mo"
+        text = path.read_text()
+        base = re.search(r"^\s*extends\s+([\w.]+)\s*\(", text, flags=re.M)
+        descr = re.search(rf'model\s+{name}\s+"((?:[^"\\]|\\.)*)"', text)
+        if not base:
+            raise BuildError(f"{PARAMETER_SET_PACKAGE}.{name}: a parameter set must extend a model")
+        rm = load_rumoca(mo_root, f"{PARAMETER_SET_PACKAGE}.{name}")
+        sets[f"{PARAMETER_SET_PACKAGE}.{name}"] = {
+            "base": base.group(1),
+            "description": descr.group(1) if descr else "",
+            "source": path.relative_to(mo_root.parent).as_posix(),
+            "parameters": {p.name: p.value for p in rm.parameters},
+        }
+    return sets
+
+
+def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
+               mo_root: Path | None = None, models: tuple[str, ...] = MODELS) -> list[Path]:
+    """Build every model of ``models`` into FMI 2.0 and FMI 3.0 FMUs under ``out_dir``.
+
+    Writes ``manifest.json`` and ``parameter_sets.json`` next to the FMUs and returns the FMU
+    paths. Raises :class:`BuildError` (naming the model) if a model cannot be built.
+    """
+    mo_root = Path(mo_root) if mo_root is not None else default_modelica_root()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tools = tool_versions()
+    log(f"building FMUs from {mo_root} into {out_dir} (rumoca {tools['rumoca']}, "
+        f"CasADi {tools['casadi']}, {tools['cc']})")
+    entries, paths = [], []
+    for class_name in models:
+        model = load_model(class_name, mo_root, log)
+        src = source_file(mo_root, class_name)
+        for version in FMI_VERSIONS:
+            path = build_fmu(model, version, out_dir, tools)
+            data = path.read_bytes()
+            entries.append({
+                "file": path.relative_to(out_dir).as_posix(),
+                "model": class_name,
+                "fmi_version": version,
+                "interfaces": ["ModelExchange", "CoSimulation"],
+                "platforms": [package.PLATFORM[version]],
+                "sha256": _sha256(data),
+                "route": model.route,
+                "source": src.relative_to(mo_root.parent).as_posix(),
+                "source_sha256": _sha256(src.read_bytes()),
+                "notes": model.notes,
+            })
+            paths.append(path)
+            log(f"  {class_name} -> {path} (FMI {version}, {model.route})")
+    sets = parameter_sets(mo_root)
+    (out_dir / "parameter_sets.json").write_text(json.dumps(sets, indent=2, sort_keys=True) + "\n")
+    manifest = {
+        "generator": "cosim build-fmus (cosim.lumped.build)",
+        "tools": tools,
+        "modelica_package_sha256": package_hash(mo_root),
+        "integrator": "exponential Rosenbrock-Euler (exact for linear models with inputs held "
+                      "over the step; order 2 otherwise; L-stable)",
+        "fmus": entries,
+        "parameter_sets": "parameter_sets.json",
+    }
+    (out_dir / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:  # pragma: no cover - thin wrapper
+    """``python -m cosim.lumped.build [OUT_DIR]`` (the CLI is ``cosim build-fmus``)."""
+    args = sys.argv[1:] if argv is None else argv
+    out = Path(args[0]) if args else repo_root() / "fmus"
+    try:
+        build_fmus(out)
+    except BuildError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

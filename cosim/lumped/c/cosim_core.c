@@ -1,0 +1,494 @@
+/*
+ * cosim_core.c -- model-independent part of the cosim FMUs. See cosim_core.h.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cosim_core.h"
+#include "cm_model.h"
+
+void cm_logf(cm_instance* inst, int status, const char* category, const char* fmt, ...) {
+  char buf[1024];
+  va_list ap;
+  if (!inst || !inst->log) return;
+  /* errors are always reported; other messages only with logging on */
+  if (status < CM_ERROR && !inst->logging_on) return;
+  va_start(ap, fmt);
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  inst->log(inst, status, category, buf);
+}
+
+int cm_check_instance(const cm_instance* inst) {
+  return inst != NULL && inst->magic == CM_MAGIC;
+}
+
+static const char* mode_name(cm_mode m) {
+  switch (m) {
+    case CM_MODE_INSTANTIATED: return "Instantiated";
+    case CM_MODE_INIT: return "Initialization Mode";
+    case CM_MODE_STEP: return "Step Mode";
+    case CM_MODE_EVENT: return "Event Mode";
+    case CM_MODE_CONT: return "Continuous-Time Mode";
+    case CM_MODE_TERMINATED: return "Terminated";
+  }
+  return "unknown";
+}
+
+int cm_require_mode(cm_instance* inst, unsigned int allowed_mask, const char* fname) {
+  if (allowed_mask & CM_BIT(inst->mode)) return CM_OK;
+  cm_logf(inst, CM_ERROR, "logStatusError", "%s must not be called in %s", fname,
+          mode_name(inst->mode));
+  return CM_ERROR;
+}
+
+void cm_defaults(cm_instance* inst) {
+  int i;
+  for (i = 0; i < CM_NV; i++) inst->v[i] = cm_start[i];
+  inst->time = 0.0;
+  inst->mode = CM_MODE_INSTANTIATED;
+  inst->dirty = 1;
+  inst->states_set = 0;
+  inst->n_steps = 0;
+  inst->n_rhs = 0;
+}
+
+static int all_finite(const double* a, int n) {
+  int i;
+  for (i = 0; i < n; i++)
+    if (!isfinite(a[i])) return 0;
+  return 1;
+}
+
+/* x0(p) into the state segment */
+static int eval_x0(cm_instance* inst) {
+  inst->arg[0] = inst->v + CM_OFF_P;
+  inst->res[0] = inst->v + CM_OFF_X;
+  if (cm_x0(inst->arg, inst->res, inst->iw, inst->w, 0)) return CM_ERROR;
+  return CM_OK;
+}
+
+static void set_xup_args(cm_instance* inst) {
+  inst->arg[0] = inst->v + CM_OFF_X;
+  inst->arg[1] = inst->v + CM_OFF_U;
+  inst->arg[2] = inst->v + CM_OFF_P;
+}
+
+/* Recompute outputs and derivatives from (x, u, p); before the end of initialization the
+ * state follows its start expression x0(p) unless the importer has set it (ME). */
+int cm_update(cm_instance* inst) {
+  if (!inst->dirty) return CM_OK;
+  if ((inst->mode == CM_MODE_INSTANTIATED || inst->mode == CM_MODE_INIT) && !inst->states_set) {
+    if (eval_x0(inst) != CM_OK) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the start values failed");
+      return CM_ERROR;
+    }
+  }
+  set_xup_args(inst);
+  inst->res[0] = inst->v + CM_OFF_Y;
+  if (cm_out(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+  set_xup_args(inst);
+  inst->res[0] = inst->v + CM_OFF_DX;
+  if (cm_ode(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+  inst->n_rhs++;
+  inst->dirty = 0;
+  return CM_OK;
+fail:
+  cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the model equations failed");
+  return CM_ERROR;
+}
+
+static int eval_jac(cm_instance* inst) {
+  set_xup_args(inst);
+  inst->res[0] = inst->jfp;
+  inst->res[1] = inst->jfu;
+  inst->res[2] = inst->jfx;
+  inst->res[3] = inst->jgp;
+  inst->res[4] = inst->jgu;
+  inst->res[5] = inst->jgx;
+  if (cm_jac(inst->arg, inst->res, inst->iw, inst->w, 0)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the Jacobian failed");
+    return CM_ERROR;
+  }
+  return CM_OK;
+}
+
+static int vr_index(unsigned int vr) { return (int)vr - 1; }
+
+int cm_set_real(cm_instance* inst, const unsigned int* vr, size_t n, const double* value,
+                const char* fname) {
+  size_t k;
+  if (n > 0 && (vr == NULL || value == NULL)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
+    return CM_ERROR;
+  }
+  if (inst->mode == CM_MODE_TERMINATED) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s must not be called in Terminated", fname);
+    return CM_ERROR;
+  }
+  /* validate everything first: a rejected call changes nothing */
+  for (k = 0; k < n; k++) {
+    int i = vr_index(vr[k]);
+    double x = value[k];
+    if (vr[k] == 0 || i >= CM_NV) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: unknown value reference %u", fname, vr[k]);
+      return CM_ERROR;
+    }
+    if (i >= CM_OFF_X) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "%s: variable %s (value reference %u) is calculated and cannot be set", fname,
+              cm_names[i], vr[k]);
+      return CM_ERROR;
+    }
+    if (!isfinite(x)) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: value of %s is not finite", fname,
+              cm_names[i]);
+      return CM_ERROR;
+    }
+    if (i < CM_OFF_U) {
+      if (inst->mode != CM_MODE_INSTANTIATED && inst->mode != CM_MODE_INIT) {
+        cm_logf(inst, CM_ERROR, "logStatusError",
+                "%s: parameter %s has variability fixed and can only be set before the end of "
+                "initialization (call reset first)",
+                fname, cm_names[i]);
+        return CM_ERROR;
+      }
+      if (cm_has_min[i] && x < cm_min[i]) {
+        cm_logf(inst, CM_ERROR, "logStatusError",
+                "%s: parameter %s = %.17g is below its minimum %.17g (%s)", fname, cm_names[i], x,
+                cm_min[i], cm_descr[i]);
+        return CM_ERROR;
+      }
+      if (cm_has_max[i] && x > cm_max[i]) {
+        cm_logf(inst, CM_ERROR, "logStatusError",
+                "%s: parameter %s = %.17g is above its maximum %.17g (%s)", fname, cm_names[i], x,
+                cm_max[i], cm_descr[i]);
+        return CM_ERROR;
+      }
+    }
+  }
+  for (k = 0; k < n; k++) inst->v[vr_index(vr[k])] = value[k];
+  if (n > 0) inst->dirty = 1;
+  return CM_OK;
+}
+
+int cm_get_real(cm_instance* inst, const unsigned int* vr, size_t n, double* value,
+                const char* fname) {
+  size_t k;
+  if (n > 0 && (vr == NULL || value == NULL)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
+    return CM_ERROR;
+  }
+  for (k = 0; k < n; k++) {
+    if (vr[k] != 0 && vr_index(vr[k]) >= CM_NV) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: unknown value reference %u", fname, vr[k]);
+      return CM_ERROR;
+    }
+  }
+  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  for (k = 0; k < n; k++) value[k] = vr[k] == 0 ? inst->time : inst->v[vr_index(vr[k])];
+  return CM_OK;
+}
+
+int cm_enter_init(cm_instance* inst, double start_time) {
+  if (!isfinite(start_time)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "start time is not finite");
+    return CM_ERROR;
+  }
+  inst->time = start_time;
+  inst->mode = CM_MODE_INIT;
+  inst->dirty = 1;
+  return CM_OK;
+}
+
+/* Checks of the parameter set as a whole (the model's assert statements). */
+static int run_checks(cm_instance* inst) {
+  int i, bad = 0;
+  if (CM_NCHK == 0) return CM_OK;
+  inst->arg[0] = inst->v + CM_OFF_P;
+  inst->res[0] = inst->chk;
+  if (cm_chk(inst->arg, inst->res, inst->iw, inst->w, 0)) return CM_ERROR;
+  for (i = 0; i < CM_NCHK; i++) {
+    if (!(inst->chk[i] > 0.5)) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "invalid parameters: %s", cm_check_msg[i]);
+      bad = 1;
+    }
+  }
+  return bad ? CM_ERROR : CM_OK;
+}
+
+int cm_exit_init(cm_instance* inst) {
+  if (run_checks(inst) != CM_OK) return CM_ERROR;
+  inst->dirty = 1;
+  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  if (!all_finite(inst->v, CM_NV)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "initial values are not finite");
+    return CM_ERROR;
+  }
+  inst->mode = inst->is_cosim ? CM_MODE_STEP : CM_MODE_EVENT;
+  return CM_OK;
+}
+
+int cm_do_step(cm_instance* inst, double t, double h) {
+  int i, j;
+  const int na = CM_NA;
+  if (!isfinite(t) || !isfinite(h) || h < 0) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "doStep: invalid communication point %g or step size %g", t, h);
+    return CM_ERROR;
+  }
+  if (fabs(t - inst->time) > 1e-9 * (1.0 + fabs(inst->time))) {
+    cm_logf(inst, CM_WARNING, "logStatusWarning",
+            "doStep: communication point %.17g differs from the FMU time %.17g", t, inst->time);
+  }
+  if (CM_NX > 0 && h > 0) {
+    inst->dirty = 1;
+    if (cm_update(inst) != CM_OK) return CM_ERROR;
+    if (eval_jac(inst) != CM_OK) return CM_ERROR;
+    /* augmented matrix [[h A, h f], [0, 0]], column-major */
+    for (j = 0; j < na; j++)
+      for (i = 0; i < na; i++) {
+        double a = 0.0;
+        if (i < CM_NX && j < CM_NX) a = h * inst->jfx[i + j * CM_NX];
+        else if (i < CM_NX && j == CM_NX) a = h * inst->v[CM_OFF_DX + i];
+        inst->ma[i + j * na] = a;
+      }
+    if (cm_expm(na, inst->ma, inst->me, inst->m1, inst->m2, inst->m3, inst->piv) != 0 ||
+        !all_finite(inst->me, na * na)) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "doStep: matrix exponential failed at t = %g",
+              inst->time);
+      return CM_ERROR;
+    }
+    for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += inst->me[i + CM_NX * na];
+  }
+  inst->time = t + h;
+  inst->dirty = 1;
+  inst->n_steps++;
+  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  if (!all_finite(inst->v, CM_NV)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "doStep: non-finite values at t = %g", inst->time);
+    return CM_ERROR;
+  }
+  return CM_OK;
+}
+
+/* d(unknown)/d(known): unknowns are outputs, derivatives or states; knowns are parameters,
+ * inputs or states. Jacobian blocks from CasADi (column-major). */
+static int jac_entry(const cm_instance* inst, int row, int col, double* out) {
+  if (col >= CM_OFF_Y || row < CM_OFF_X) return 0;
+  if (row < CM_OFF_Y) { /* a state: identity on the states */
+    *out = (col == row) ? 1.0 : 0.0;
+    return 1;
+  }
+  if (row < CM_OFF_DX) {
+    int r = row - CM_OFF_Y;
+    if (col < CM_OFF_U) *out = inst->jgp[r + (col - CM_OFF_P) * CM_NY];
+    else if (col < CM_OFF_X) *out = inst->jgu[r + (col - CM_OFF_U) * CM_NY];
+    else *out = inst->jgx[r + (col - CM_OFF_X) * CM_NY];
+    return 1;
+  } else {
+    int r = row - CM_OFF_DX;
+    if (col < CM_OFF_U) *out = inst->jfp[r + (col - CM_OFF_P) * CM_NX];
+    else if (col < CM_OFF_X) *out = inst->jfu[r + (col - CM_OFF_U) * CM_NX];
+    else *out = inst->jfx[r + (col - CM_OFF_X) * CM_NX];
+    return 1;
+  }
+}
+
+int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
+                   const unsigned int* known, size_t nk, const double* dv_known,
+                   double* dv_unknown) {
+  size_t a, b;
+  if ((nu > 0 && (unknown == NULL || dv_unknown == NULL)) ||
+      (nk > 0 && (known == NULL || dv_known == NULL))) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "getDirectionalDerivative: NULL array argument");
+    return CM_ERROR;
+  }
+  for (a = 0; a < nu; a++) {
+    int r = vr_index(unknown[a]);
+    if (unknown[a] == 0 || r >= CM_NV || r < CM_OFF_X) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "getDirectionalDerivative: value reference %u is not an output, state or derivative",
+              unknown[a]);
+      return CM_ERROR;
+    }
+  }
+  for (b = 0; b < nk; b++) {
+    int c = vr_index(known[b]);
+    if (known[b] == 0 || c >= CM_OFF_Y) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "getDirectionalDerivative: value reference %u is not a parameter, input or state",
+              known[b]);
+      return CM_ERROR;
+    }
+  }
+  if (cm_update(inst) != CM_OK || eval_jac(inst) != CM_OK) return CM_ERROR;
+  for (a = 0; a < nu; a++) {
+    double s = 0.0, e;
+    for (b = 0; b < nk; b++)
+      if (jac_entry(inst, vr_index(unknown[a]), vr_index(known[b]), &e)) s += e * dv_known[b];
+    dv_unknown[a] = s;
+  }
+  return CM_OK;
+}
+
+void cm_snapshot_take(const cm_instance* inst, cm_snapshot* s) {
+  memset(s, 0, sizeof *s);
+  s->magic = CM_MAGIC;
+  s->nv = CM_NV;
+  s->mode = (int)inst->mode;
+  s->dirty = inst->dirty;
+  s->states_set = inst->states_set;
+  s->time = inst->time;
+  memcpy(s->v, inst->v, sizeof s->v);
+}
+
+int cm_snapshot_restore(cm_instance* inst, const cm_snapshot* s) {
+  if (s == NULL || s->magic != CM_MAGIC || s->nv != CM_NV || s->mode < 0 ||
+      s->mode > CM_MODE_TERMINATED) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "setFMUState: not a state of this model");
+    return CM_ERROR;
+  }
+  inst->mode = (cm_mode)s->mode;
+  inst->time = s->time;
+  inst->states_set = s->states_set;
+  memcpy(inst->v, s->v, sizeof inst->v);
+  inst->dirty = 1;
+  return CM_OK;
+}
+
+int cm_set_states(cm_instance* inst, const double* x, size_t nx) {
+  size_t i;
+  if (nx != (size_t)CM_NX || (nx > 0 && x == NULL)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "setContinuousStates: expected %d states, got %zu",
+            CM_NX, nx);
+    return CM_ERROR;
+  }
+  for (i = 0; i < nx; i++) {
+    if (!isfinite(x[i])) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "setContinuousStates: state %s is not finite",
+              cm_names[CM_OFF_X + i]);
+      return CM_ERROR;
+    }
+  }
+  for (i = 0; i < nx; i++) inst->v[CM_OFF_X + i] = x[i];
+  inst->states_set = 1;
+  inst->dirty = 1;
+  return CM_OK;
+}
+
+int cm_get_states(cm_instance* inst, double* x, size_t nx) {
+  size_t i;
+  if (nx != (size_t)CM_NX || (nx > 0 && x == NULL)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "getContinuousStates: expected %d states, got %zu",
+            CM_NX, nx);
+    return CM_ERROR;
+  }
+  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  for (i = 0; i < nx; i++) x[i] = inst->v[CM_OFF_X + i];
+  return CM_OK;
+}
+
+int cm_get_derivatives(cm_instance* inst, double* dx, size_t nx) {
+  size_t i;
+  if (nx != (size_t)CM_NX || (nx > 0 && dx == NULL)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "getDerivatives: expected %d states, got %zu",
+            CM_NX, nx);
+    return CM_ERROR;
+  }
+  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  for (i = 0; i < nx; i++) dx[i] = inst->v[CM_OFF_DX + i];
+  return CM_OK;
+}
+
+/* ---- matrix exponential: scaling and squaring with the [6/6] Pade approximant ----
+ * Matrices are n x n, column-major. For ||A/2^s||_1 <= 1/2 the relative truncation error
+ * of the [6/6] approximant is below 1e-16 (Moler & Van Loan, 2003, section 3). */
+static void matmul(int n, const double* a, const double* b, double* c) {
+  int i, j, k;
+  for (j = 0; j < n; j++)
+    for (i = 0; i < n; i++) {
+      double s = 0.0;
+      for (k = 0; k < n; k++) s += a[i + k * n] * b[k + j * n];
+      c[i + j * n] = s;
+    }
+}
+
+/* solve D X = N in place (N overwritten by X), Gaussian elimination with partial pivoting */
+static int solve(int n, double* d, double* nrhs, int* piv) {
+  int i, j, k;
+  for (k = 0; k < n; k++) {
+    int p = k;
+    double best = fabs(d[k + k * n]);
+    for (i = k + 1; i < n; i++)
+      if (fabs(d[i + k * n]) > best) { best = fabs(d[i + k * n]); p = i; }
+    if (best == 0.0) return -1;
+    piv[k] = p;
+    if (p != k) {
+      for (j = 0; j < n; j++) {
+        double t = d[k + j * n]; d[k + j * n] = d[p + j * n]; d[p + j * n] = t;
+        t = nrhs[k + j * n]; nrhs[k + j * n] = nrhs[p + j * n]; nrhs[p + j * n] = t;
+      }
+    }
+    for (i = k + 1; i < n; i++) {
+      double f = d[i + k * n] / d[k + k * n];
+      if (f == 0.0) continue;
+      for (j = k; j < n; j++) d[i + j * n] -= f * d[k + j * n];
+      for (j = 0; j < n; j++) nrhs[i + j * n] -= f * nrhs[k + j * n];
+    }
+  }
+  for (j = 0; j < n; j++)
+    for (i = n - 1; i >= 0; i--) {
+      double s = nrhs[i + j * n];
+      for (k = i + 1; k < n; k++) s -= d[i + k * n] * nrhs[k + j * n];
+      nrhs[i + j * n] = s / d[i + i * n];
+    }
+  return 0;
+}
+
+int cm_expm(int n, const double* a, double* e, double* x, double* num, double* den, int* piv) {
+  /* Pade [6/6] coefficients c_k = (2q-k)! q! / ((2q)! k! (q-k)!), q = 6 */
+  static const double c[7] = {1.0, 0.5, 5.0 / 44.0, 1.0 / 66.0, 1.0 / 792.0, 1.0 / 15840.0,
+                              1.0 / 665280.0};
+  double norm = 0.0, scale;
+  int i, j, k, s = 0;
+  for (j = 0; j < n; j++) {
+    double col = 0.0;
+    for (i = 0; i < n; i++) col += fabs(a[i + j * n]);
+    if (col > norm) norm = col;
+  }
+  if (!isfinite(norm)) return -1;
+  if (norm > 0.5) s = (int)ceil(log2(norm / 0.5));
+  if (s > 1000) return -1;
+  scale = ldexp(1.0, -s);
+  /* x = A / 2^s ; num = sum c_k x^k ; den = sum (-1)^k c_k x^k ; e holds the powers */
+  for (i = 0; i < n * n; i++) {
+    x[i] = a[i] * scale;
+    num[i] = 0.0;
+    den[i] = 0.0;
+  }
+  for (i = 0; i < n; i++) { num[i + i * n] = 1.0; den[i + i * n] = 1.0; }
+  for (i = 0; i < n * n; i++) e[i] = x[i];  /* e = x^1 */
+  for (k = 1; k <= 6; k++) {
+    double sg = (k % 2) ? -1.0 : 1.0;
+    for (i = 0; i < n * n; i++) {
+      num[i] += c[k] * e[i];
+      den[i] += sg * c[k] * e[i];
+    }
+    if (k < 6) {
+      /* e = e * x, using piv-free scratch: reuse 'a'-independent buffer via num? no: temp */
+      double tmp[CM_NA * CM_NA];
+      matmul(n, e, x, tmp);
+      for (i = 0; i < n * n; i++) e[i] = tmp[i];
+    }
+  }
+  if (solve(n, den, num, piv) != 0) return -1; /* num = den^-1 num */
+  for (k = 0; k < s; k++) {
+    matmul(n, num, num, e);
+    for (i = 0; i < n * n; i++) num[i] = e[i];
+  }
+  for (i = 0; i < n * n; i++) e[i] = num[i];
+  return 0;
+}

@@ -1,0 +1,256 @@
+"""Modelica source -> rumoca -> Base Modelica -> CasADi ``DaeBuilder`` -> :class:`LumpedModel`.
+
+The route and its workarounds (see docs/organ-models.md, "How the build works"):
+
+1. rumoca (PyPI) parses, flattens and checks the class, and gives the variable metadata
+   (units, descriptions, min/max, parameter values, start expressions of the states).
+2. rumoca renders the flat class as Base Modelica. Before CasADi reads it:
+   - a ``//! base 0.1.0`` header and a quoted package wrapper are added;
+   - inputs become parameters whose value is their start value (CasADi's importer drops
+     input causality and cannot define an input later); they are moved back to the inputs
+     once the expressions are extracted;
+   - every ``assert(condition, message)`` becomes a check variable
+     ``cosim_check_k = (condition)`` so that CasADi translates the condition.
+3. CasADi's Base Modelica importer builds a ``DaeBuilder``; ``ode`` and the dependent
+   variables ``w`` are evaluated with SX symbols, which gives f(x, u, p), g(x, u, p) and c(p).
+
+Restrictions inherited from the importer: scalar variables only, and state equations in the
+form ``der(x) = expression``. A model outside these restrictions raises :class:`BuildError`
+naming the model and, where the tools say so, the equation.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from .errors import BuildError
+from .model import Check, LumpedModel, Variable
+
+CHECK_PREFIX = "cosim_check_"
+
+_ASSERT = re.compile(r'^(\s*)assert\((?P<cond>.*),\s*"(?P<msg>(?:[^"\\]|\\.)*)"\s*\);\s*$')
+_INPUT = re.compile(r"^(\s*)input\s+Real\s+(?P<name>\w+)(?P<attrs>\(.*?\))?(?P<rest>.*);\s*$")
+
+
+def rumoca_version() -> str:
+    import rumoca
+
+    return rumoca.version()
+
+
+def load_rumoca(mo_root: Path, class_name: str):
+    """Load and check ``class_name`` from the package at ``mo_root`` with rumoca."""
+    import rumoca
+
+    package = mo_root / class_name.split(".")[0] / "package.mo"
+    if not package.is_file():
+        raise BuildError(f"{class_name}: no Modelica package at {package}")
+    session = rumoca.Session(roots=[str(mo_root)])
+    try:
+        return session.load(str(package), model=class_name)
+    except rumoca.RumocaError as e:
+        details = "; ".join(
+            f"{d.file or package}:{d.line}: {d.message}" for d in getattr(e, "diagnostics", [])
+        )
+        raise BuildError(f"{class_name}: rumoca could not compile the model: {e} {details}") from e
+
+
+def _expr(node, name: str, symbols: dict[str, ca.SX]) -> ca.SX | float:
+    """Evaluate a rumoca flat-IR expression (JSON) made of literals, variables, + - * /."""
+    if "Literal" in node:
+        value = node["Literal"]["value"]
+        for kind in ("Real", "Integer"):
+            if kind in value:
+                return float(value[kind])
+    elif "VarRef" in node:
+        ref = node["VarRef"]["name"]["name"]
+        if ref in symbols:
+            return symbols[ref]
+        raise BuildError(f"start value of {name} refers to {ref}, which is not a parameter")
+    elif "Unary" in node:
+        arg = _expr(node["Unary"]["rhs"], name, symbols)
+        op = node["Unary"]["op"]
+        if op == "Minus":
+            return -arg
+        if op == "Plus":
+            return arg
+    elif "Binary" in node:
+        b = node["Binary"]
+        lhs, rhs = _expr(b["lhs"], name, symbols), _expr(b["rhs"], name, symbols)
+        ops = {"Add": lambda: lhs + rhs, "Sub": lambda: lhs - rhs,
+               "Mul": lambda: lhs * rhs, "Div": lambda: lhs / rhs}
+        if b["op"] in ops:
+            return ops[b["op"]]()
+    raise BuildError(f"start value of {name}: unsupported expression {str(node)[:120]}")
+
+
+def base_modelica_for_casadi(text: str, inputs: dict[str, float]) -> tuple[str, list[tuple[str, str]]]:
+    """Rewrite rumoca's Base Modelica for CasADi's importer (see the module docstring).
+
+    Returns the new text and the list of (check variable, assert message).
+    """
+    head = re.search(r"^model (\w+)", text, flags=re.M)
+    if not head:
+        raise BuildError("rumoca's Base Modelica output has no model")
+    model = head.group(1)
+    checks: list[tuple[str, str]] = []
+    out: list[str] = []
+    for line in text.splitlines():
+        m = _ASSERT.match(line)
+        if m:
+            var = f"{CHECK_PREFIX}{len(checks) + 1}"
+            checks.append((var, m.group("msg").replace('\\"', '"')))
+            out.append(f"{m.group(1)}{var} = ({m.group('cond')});")
+            continue
+        m = _INPUT.match(line)
+        if m:
+            name = m.group("name")
+            out.append(f"{m.group(1)}parameter Real {name}{m.group('attrs') or ''} = "
+                       f"{inputs[name]!r}{m.group('rest')};")
+            continue
+        if line.lstrip().startswith("output Real "):
+            line = line.replace("output Real ", "Real ", 1)
+        out.append(line)
+    body = "\n".join(out)
+    check_decl = "".join(f'  Real {var} "check: {msg}";\n' for var, msg in checks)
+    body = re.sub(r"^equation$", check_decl + "\nequation", body, count=1, flags=re.M)
+    body = re.sub(rf"^model {model}\b", f"model '{model}'", body, count=1, flags=re.M)
+    body = re.sub(rf"^end {model};", f"end '{model}';", body, count=1, flags=re.M)
+    return f"//! base 0.1.0\npackage '{model}'\n{body}\nend '{model}';\n", checks
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence the C++ importer's messages on file descriptor 1."""
+    import sys
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _casadi_expressions(text: str, class_name: str, x_sym: dict, p_sym: dict):
+    """Import the Base Modelica text into a DaeBuilder (in a private temporary directory)
+    and evaluate its ODE and dependent variables with the given SX symbols.
+
+    Returns (state names in CasADi's order, ode by state name, w by name, CasADi's p names).
+    """
+    with tempfile.TemporaryDirectory(prefix="cosim-bmo-") as tmp:
+        path = Path(tmp) / "model.bmo"
+        path.write_text(text)
+        cwd = os.getcwd()
+        try:
+            os.chdir(tmp)  # the importer writes scratch folders next to the file
+            with _quiet_stdout():
+                dae = ca.DaeBuilder(class_name.replace(".", "_"), str(path))
+            dae_x = [str(n) for n in dae.x()]
+            dae_p = [str(n) for n in dae.p()]
+            if dae.nz() or dae.nq():
+                raise BuildError(
+                    f"{class_name}: algebraic equations that CasADi could not solve explicitly "
+                    f"({dae.nz()} algebraic variables); write the model as an explicit ODE")
+            unknown = [n for n in dae_x if n not in x_sym] + [n for n in dae_p if n not in p_sym]
+            if unknown:
+                raise BuildError(f"{class_name}: CasADi found variables unknown to rumoca: {unknown}")
+            fun = dae.create("f", ["x", "p"], ["ode", "wdef"]).expand()
+            ode, wdef = fun(ca.vertcat(*[x_sym[n] for n in dae_x]),
+                            ca.vertcat(*[p_sym[n] for n in dae_p]))
+            w_names = [str(n) for n in dae.w()]
+            del fun, dae  # CasADi removes its scratch folders here, inside tmp
+        except RuntimeError as e:
+            raise BuildError(f"{class_name}: CasADi's Base Modelica importer failed: {e}") from e
+        finally:
+            os.chdir(cwd)
+    ode_by_name = {n: ode[i] for i, n in enumerate(dae_x)}
+    w_by_name = {n: wdef[i] for i, n in enumerate(w_names)}
+    return dae_x, ode_by_name, w_by_name, dae_p
+
+
+def translate(mo_root: Path, class_name: str) -> LumpedModel:
+    """Translate ``class_name`` of the Modelica package under ``mo_root`` into a LumpedModel."""
+    rm = load_rumoca(mo_root, class_name)
+    flat = rm.to_dict("flat")["variables"]
+    structure = rm.structure()
+    if not structure.is_balanced:
+        raise BuildError(f"{class_name}: the model is not balanced "
+                         f"({structure.n_equations} equations, {structure.n_unknowns} unknowns)")
+    for v in list(rm.states) + list(rm.inputs) + list(rm.outputs) + list(rm.parameters):
+        if v.dims:
+            raise BuildError(f"{class_name}: array variable {v.name} is not supported "
+                             "(CasADi's Base Modelica importer handles scalar variables only)")
+
+    def meta(v, start=None) -> Variable:
+        return Variable(name=v.name, description=v.description or "", unit=v.unit,
+                        quantity=v.quantity, start=start, min=v.min, max=v.max, nominal=v.nominal)
+
+    parameters = [meta(v, v.value) for v in rm.parameters]
+    inputs = []
+    for v in rm.inputs:
+        node = flat[v.name].get("start")
+        if node is None:
+            raise BuildError(f"{class_name}: input {v.name} has no start value")
+        inputs.append(meta(v, float(_expr(node, v.name, {}))))
+    states = [meta(v) for v in rm.states]
+    state_names = [v.name for v in states]
+    state_outputs = {v.name for v in rm.outputs if v.name in state_names}
+    outputs = [meta(v) for v in rm.outputs if v.name not in state_outputs]
+
+    text, checks = base_modelica_for_casadi(rm.render("base-modelica"),
+                                            {v.name: v.start for v in inputs})
+    x = ca.vertcat(*[ca.SX.sym(n) for n in state_names])
+    u = ca.vertcat(*[ca.SX.sym(v.name) for v in inputs])
+    p = ca.vertcat(*[ca.SX.sym(v.name) for v in parameters])
+    sym = {s.name(): s for s in ca.symvar(ca.vertcat(x, u, p))}
+    x_sym = {n: sym[n] for n in state_names}
+    p_sym = {n: sym[n] for n in [v.name for v in parameters] + [v.name for v in inputs]}
+    dae_x, ode_by_name, w_by_name, dae_p = _casadi_expressions(text, class_name, x_sym, p_sym)
+    if sorted(dae_x) != sorted(state_names):
+        raise BuildError(f"{class_name}: CasADi found states {dae_x}, rumoca {state_names}")
+    if set(dae_p) != set(p_sym):
+        raise BuildError(f"{class_name}: parameters/inputs differ between rumoca {sorted(p_sym)}"
+                         f" and CasADi {sorted(dae_p)}")
+    for v in outputs:
+        if v.name not in w_by_name:
+            raise BuildError(f"{class_name}: CasADi has no equation for output {v.name}")
+    missing = [var for var, _ in checks if var not in w_by_name]
+    if missing:
+        raise BuildError(f"{class_name}: CasADi dropped the assert conditions {missing}")
+
+    psym = {v.name: sym[v.name] for v in parameters}
+    x0 = [_expr(flat[n]["start"], n, psym) if flat[n].get("start") is not None else 0.0
+          for n in state_names]
+    model = LumpedModel(
+        class_name=class_name,
+        description=_class_description(rm, class_name),
+        parameters=parameters, inputs=inputs, states=states, outputs=outputs,
+        state_outputs=state_outputs, x=x, u=u, p=p,
+        ode=ca.vertcat(*[ode_by_name[n] for n in state_names]),
+        out=ca.vertcat(*[w_by_name[v.name] for v in outputs]),
+        x0=ca.vertcat(*[ca.SX(e) for e in x0]) if x0 else ca.SX(0, 1),
+        checks=ca.vertcat(*[w_by_name[var] for var, _ in checks]) if checks else ca.SX(0, 1),
+        check_info=[Check(msg) for _, msg in checks],
+        route="rumoca+casadi",
+    )
+    if not state_names:
+        model.x, model.ode = ca.SX(0, 1), ca.SX(0, 1)
+    if not inputs:
+        model.u = ca.SX(0, 1)
+    model.validate()
+    return model
+
+
+def _class_description(rm, class_name: str) -> str:
+    text = rm.render("base-modelica")
+    m = re.search(r'^model \w+ "((?:[^"\\]|\\.)*)"', text, flags=re.M)
+    return m.group(1) if m else class_name

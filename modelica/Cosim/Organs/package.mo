@@ -1,0 +1,3 @@
+within Cosim;
+package Organs "Lumped organ models"
+end Organs;

@@ -381,13 +381,15 @@ def _clean(loc) -> tuple:
     """The location without the union-member tags that pydantic inserts."""
     out = []
     for part in loc:
-        if isinstance(part, str) and ("[" in part or part in ("float", "str", "int", "bool")
-                                      or part[:1].isupper()):
+        if isinstance(part, str) and ("[" in part or part in _UNION_TAGS):
             continue
         if out and out[-1] in ("inlet", "outlet") and part in _END_BY_TYPE:
             continue
         out.append(part)
     return tuple(out)
+
+
+_UNION_TAGS = {"float", "str", "int", "bool", "TableWaveform", "GaussianWaveform"}
 
 
 def _key(loc) -> str:

@@ -29,7 +29,7 @@ from cosim.numerics.ends import end_state
 from cosim.numerics.kinetic import SCRATCH_ROWS, max_wave_speed
 from cosim.numerics.stepper import advance
 from cosim.physics.blood import Blood
-from cosim.physics.tube_laws import invariant_integral, pressure
+from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral, pressure
 from cosim.vessel import Vessel
 
 CFL_LIMIT = {1: 1.0, 2: 0.5}
@@ -194,12 +194,20 @@ class VesselSolver:
                 hint=f"the admissible dt is <= {adm:.6g} s", admissible=adm)
         if status in (codes.FAIL_AREA, codes.FAIL_EDGE):
             i = max(where, 0)
-            A = self.A[i]
-            what = ("non-positive or non-finite area" if status == codes.FAIL_AREA
-                    else "non-positive reconstructed area")
-            hint = f"A = {A:.4g} m^2 (A0 = {v.law.A0[i]:.4g} m^2) in the last good state"
-            if v.law.code == 1:
-                hint += "; a vein below 0.1 A0 leaves the range of its tube law"
+            A, A0 = self.A[i], v.law.A0[i]
+            if status == codes.FAIL_EDGE:
+                what = "non-positive reconstructed area"
+            elif not np.isfinite(A) or not np.isfinite(self.Q[i]):
+                what = "non-finite area or flow (NaN)"
+            elif A <= 0:
+                what = "negative area"
+            elif v.law.code == VEIN and A <= VEIN_EPS * A0:
+                what = f"vein collapsed below {VEIN_EPS:g} A0 (outside the range of its tube law)"
+            elif v.law.code == VEIN:
+                what = "vein distended beyond the range of its tube law (A > 4 A0)"
+            else:
+                what = "non-positive or non-finite area"
+            hint = f"A = {A:.4g} m^2, A0 = {A0:.4g} m^2 in the last good state"
             raise NumericalError(what, vessel=v.name, time=t_fail, position=float(v.x[i]),
                                  hint=hint)
         if status == codes.FAIL_NEWTON:

@@ -1,0 +1,91 @@
+"""Speed figures of the vessel solver, printed one per line as ``name: value unit``.
+
+Run with ``cosim benchmark`` (``--quick`` for fewer repetitions). Each figure is the best of
+several repetitions after a warm-up (compilation excluded), on one core. Targets (issue 2):
+<= 30 ns per cell-step for the first-order scheme; <= 0.1 s for one cardiac cycle of 1 s with
+dt = 1e-4 s, dx = 1 mm, 150 cells and an RCR outlet.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cosim.boundary_conditions import RCR, Flow, PeriodicTable
+from cosim.observers import Probe, StopAfterCycles
+from cosim.physics.blood import Blood
+from cosim.run import run
+from cosim.solver import VesselSolver
+from cosim.vessel import Vessel
+
+BLOOD = Blood(rho=1060.0, mu=0.004)
+
+
+def _systolic_inflow(period=1.0, q_max=1.2e-4, t_sys=0.3):
+    t = np.linspace(0.0, period, 1001)
+    q = np.where(t < t_sys, q_max * np.sin(np.pi * t / t_sys), 0.0)
+    return PeriodicTable(t, q, source="half-sine systole")
+
+
+def benchmark_vessel(n_cells: int, dx: float = 1e-3) -> Vessel:
+    """An artery of r = 4 mm with c0 = 5 m/s, n_cells cells of dx [m]."""
+    A0 = math.pi * 0.004**2
+    beta = 2 * BLOOD.rho * 5.0**2 / math.sqrt(A0)
+    return Vessel.artery("benchmark", n_cells * dx, dx, A0, beta)
+
+
+def _solver(n_cells, order=1, dt=1e-4):
+    return VesselSolver(benchmark_vessel(n_cells), BLOOD, Flow(_systolic_inflow()),
+                        RCR(2e7, 2e8, 5e-9), order=order, dt=dt)
+
+
+def ns_per_cell_step(n_cells: int, order: int, steps: int, repeats: int) -> float:
+    s = _solver(n_cells, order, dt=1e-4 if order == 1 else 5e-5)
+    s.advance(10)
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        s.advance(steps)
+        best = min(best, time.perf_counter() - t0)
+    return best / steps / n_cells * 1e9
+
+
+def cardiac_cycle_seconds(repeats: int) -> float:
+    """Wall time of one cycle (1 s) through the run loop, sampling 5 probes every 1 ms."""
+    best = math.inf
+    for _ in range(repeats + 1):
+        s = _solver(150, 1, dt=1e-4)
+        L = s.vessel.length
+        probes = [Probe(f"x{i}", L * i / 4) for i in range(5)]
+        t0 = time.perf_counter()
+        run(s, probes=probes, stop=StopAfterCycles(1.0, 1), sample_interval=1e-3, period=1.0)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def cca_to_periodic_seconds() -> tuple[float, int]:
+    from cosim import scenario
+    scen = scenario.load(Path(__file__).resolve().parent.parent / "scenarios"
+                         / "single_artery_cca.yaml")
+    res = run(scen.solver(), probes=scen.probes(), stop=scen.stop,
+              sample_interval=scen.spec.run.sample_interval, period=scen.period)
+    return res.wall_time, int(round(res.series.t[-1] / scen.period))
+
+
+def main(quick: bool = False) -> int:
+    steps = 2000 if quick else 20000
+    rep = 2 if quick else 5
+    ns_per_cell_step(150, 1, 10, 1)   # compile
+    ns_per_cell_step(150, 2, 10, 1)
+    print(f"kinetic_order1_150_cells: {ns_per_cell_step(150, 1, steps, rep):.1f} ns/cell-step")
+    print(f"kinetic_order1_1500_cells: {ns_per_cell_step(1500, 1, steps // 10, rep):.1f} ns/cell-step")
+    print(f"kinetic_order2_150_cells: {ns_per_cell_step(150, 2, steps, rep):.1f} ns/cell-step")
+    print(f"kinetic_order2_1500_cells: {ns_per_cell_step(1500, 2, steps // 10, rep):.1f} ns/cell-step")
+    print(f"cardiac_cycle_150_cells_rcr_dt1e-4: {cardiac_cycle_seconds(rep):.4f} s")
+    wall, cycles = cca_to_periodic_seconds()
+    print(f"cca_order2_to_periodic_state: {wall:.3f} s")
+    print(f"cca_order2_cycles_to_periodic_state: {cycles} cycles")
+    return 0

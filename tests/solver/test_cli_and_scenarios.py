@@ -1,0 +1,146 @@
+"""The command line, scenario files and their validation, outputs on disk."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from cosim import scenario
+from cosim.cli import main
+from cosim.errors import InputError
+
+REPO = Path(__file__).resolve().parents[2]
+
+TINY = {
+    "name": "tiny",
+    "blood": {"rho": "1060 kg/m^3", "mu": "4 mPa*s"},
+    "vessels": [{"name": "radial", "length": "5 cm", "radius": "2 mm", "E": "400 kPa",
+                 "h0": "0.4 mm", "dx": "2.5 mm"}],
+    "inlet": {"type": "flow", "flow": {"table": "q.csv", "unit": "ml/s"}},
+    "outlet": {"type": "rcr", "R_p": "0.5 mmHg*s/ml", "R_d": "4 mmHg*s/ml", "C": "0.01 ml/mmHg"},
+    "probes": [{"name": "mid", "x": "2.5 cm"}],
+    "run": {"cycles": 2, "sample_interval": "2 ms"},
+}
+
+
+def write(tmp_path, data, name="s.yaml"):
+    t = np.linspace(0, 0.8, 81)
+    q = 2.0 + 3.0 * np.sin(np.pi * t / 0.3) ** 2 * (t < 0.3)
+    np.savetxt(tmp_path / "q.csv", np.column_stack([t, q]), delimiter=",")
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_version_and_help():
+    out = subprocess.run([sys.executable, "-m", "cosim.cli", "--version"], capture_output=True,
+                         text=True)
+    assert out.returncode == 0 and out.stdout.startswith("cosim ")
+    out = subprocess.run([sys.executable, "-m", "cosim.cli", "--help"], capture_output=True,
+                         text=True)
+    assert out.returncode == 0 and "run" in out.stdout and "benchmark" in out.stdout
+
+
+def test_run_writes_waveforms_summary_and_plot(tmp_path, capsys):
+    sc = write(tmp_path, TINY)
+    out = tmp_path / "out"
+    assert main(["run", str(sc), "--out", str(out)]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    for q in "PQAu":
+        assert f"radial_{q}.csv" in names
+    assert "probe_mid.csv" in names and "summary.json" in names and "waveforms.png" in names
+    P = np.loadtxt(out / "radial_P.csv", delimiter=",", skiprows=1)
+    header = (out / "radial_P.csv").read_text().splitlines()[0]
+    assert header == "t,x0,x1,x2,x3,x4"
+    assert P.shape[1] == 6 and P[-1, 0] - P[0, 0] == pytest.approx(0.8)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "ok" and s["cycles_run"] == pytest.approx(2.0)
+    assert s["counters"]["steps"] > 0 and s["versions"]["cosim"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.tmp")]
+
+
+def test_periodic_stop_reports_the_change(tmp_path):
+    data = dict(TINY, run={"periodic": {"tolerance": 1e-2, "max_cycles": 20},
+                           "sample_interval": "2 ms"})
+    out = tmp_path / "out"
+    assert main(["run", str(write(tmp_path, data)), "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["periodic_state_reached"] and s["cycle_to_cycle_change"] <= 1e-2
+    hist = s["cycle_to_cycle_history"]
+    assert len(hist) >= 1 and hist[-1] <= 1e-2
+
+
+@pytest.mark.parametrize("mutate,expect", [
+    (lambda d: d["vessels"][0].update(radiuss="2 mm"), ["vessels[0].radiuss", "unknown key",
+                                                        "did you mean 'radius'"]),
+    (lambda d: d["vessels"][0].update(length="5 kg"), ["vessels[0].length", "wrong unit"]),
+    (lambda d: d["vessels"][0].pop("dx"), ["vessels[0].dx", "missing"]),
+    (lambda d: d["outlet"].update(type="windkessel"), ["outlet.type", "allowed", "rcr"]),
+    (lambda d: d["outlet"].update(Rp="1"), ["outlet.Rp", "unknown key", "R_p"]),
+    (lambda d: d["outlet"].update(C="-1 ml/mmHg"), ["outlet.C", "positive"]),
+    (lambda d: d["vessels"][0].update(dx="10 cm"), ["dx is larger than the vessel"]),
+    (lambda d: d["run"].update(t_end="1 s"), ["run", "exactly one stopping rule"]),
+    (lambda d: d.update(colour="red"), ["colour", "unknown key", "allowed keys here"]),
+    (lambda d: d["probes"][0].update(x="9 cm"), ["probes[0].x", "outside the vessel"]),
+])
+def test_bad_scenarios_give_one_clear_message(tmp_path, capsys, mutate, expect):
+    data = yaml.safe_load(yaml.safe_dump(TINY))
+    mutate(data)
+    sc = write(tmp_path, data)
+    out = tmp_path / "out"
+    assert main(["run", str(sc), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.count("\n") == 1
+    assert str(sc) in err
+    for e in expect:
+        assert e in err, err
+    assert not out.exists()
+
+
+def test_bad_inflow_table_in_a_scenario(tmp_path, capsys):
+    sc = write(tmp_path, TINY)
+    (tmp_path / "q.csv").write_text("0,1\n0.5,2\n0.4,1\n")
+    assert main(["run", str(sc), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "q.csv" in err and "not strictly increasing at row 3" in err
+
+
+def test_failed_run_leaves_complete_files_only(tmp_path, capsys):
+    """A vein that collapses: exit 1, a summary saying so and the samples until then, no
+    last-cycle files, no temporary folder."""
+    data = yaml.safe_load(yaml.safe_dump(TINY))
+    data["vessels"][0] = {"name": "jugular", "law": "vein", "length": "5 cm", "radius": "4 mm",
+                          "K": "30 Pa", "dx": "2.5 mm"}
+    data["inlet"] = {"type": "flow", "flow": -1e-4}
+    data["outlet"] = {"type": "closed"}
+    data["run"]["period"] = "0.8 s"
+    out = tmp_path / "out"
+    assert main(["run", str(write(tmp_path, data)), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "jugular" in err and "Traceback" not in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "jugular" in s["error"]
+    assert not (out / "jugular_P.csv").exists()
+    assert (out / "probe_mid.csv").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.tmp")]
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "scenarios").glob("*.yaml")))
+def test_shipped_scenarios_validate(path):
+    scen = scenario.load(path)
+    assert scen.solver().vessel.n_cells > 0
+
+
+def test_units_are_converted_at_the_edge():
+    from cosim.units import to_si
+    assert to_si("120 mmHg", "Pa") == pytest.approx(120 * 133.322387415)
+    assert to_si("4e5 dyn/cm^3", "Pa/m") == pytest.approx(4e6)
+    assert to_si("5 cm", "m") == pytest.approx(0.05)
+    assert to_si(3.0, "m") == 3.0
+    assert to_si("2 ml/s", "m^3/s") == pytest.approx(2e-6)
+    with pytest.raises(InputError, match="wrong unit"):
+        to_si("2 s", "m")

@@ -54,10 +54,22 @@ def load_rumoca(mo_root: Path, class_name: str):
     try:
         return session.load(str(package), model=class_name)
     except rumoca.RumocaError as e:
-        details = "; ".join(
-            f"{d.file or package}:{d.line}: {d.message}" for d in getattr(e, "diagnostics", [])
-        )
-        raise BuildError(f"{class_name}: rumoca could not compile the model: {e} {details}") from e
+        raise BuildError(f"{class_name}: rumoca could not compile the model: {e}"
+                         f"{_diagnostics(mo_root)}") from e
+
+
+def _diagnostics(mo_root: Path) -> str:
+    """rumoca's diagnostics (file, line, message) for every .mo file under ``mo_root``."""
+    import rumoca
+
+    lines = []
+    for f in sorted(mo_root.rglob("*.mo")):
+        for d in rumoca.validate(str(f)):
+            if d.level != "error":
+                continue
+            first = d.message.split("\n\n\n")[0].strip()  # the first of rumoca's reports
+            lines.append(f"\n  {d.file or f}: {first}")
+    return "".join(lines)
 
 
 def _expr(node, name: str, symbols: dict[str, ca.SX]) -> ca.SX | float:
@@ -87,6 +99,44 @@ def _expr(node, name: str, symbols: dict[str, ca.SX]) -> ca.SX | float:
         if b["op"] in ops:
             return ops[b["op"]]()
     raise BuildError(f"start value of {name}: unsupported expression {str(node)[:120]}")
+
+
+_EXPLICIT = re.compile(r"^(?:der\((?P<state>\w+)\)|(?P<var>\w+))\s*=\s*\S.*;$")
+
+
+def check_explicit_form(text: str, class_name: str, states: list[str]) -> None:
+    """Raise BuildError naming the first equation that is not ``der(x) = ...`` or ``y = ...``.
+
+    CasADi's Base Modelica importer accepts only explicit equations; anything else (an
+    implicit form such as ``C*der(P) = ...``, an algebraic loop ``0 = ...``) is reported here
+    with the model and the equation, instead of an opaque importer failure.
+    """
+    in_equations = False
+    seen_der = set()
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped == "equation":
+            in_equations = True
+            continue
+        if not in_equations or not stripped or stripped.startswith("//"):
+            continue
+        if stripped.startswith("end ") or stripped in ("initial equation", "algorithm"):
+            break
+        if stripped.startswith("assert("):
+            continue
+        m = _EXPLICIT.match(stripped)
+        if not m or (m.group("state") and m.group("state") not in states):
+            raise BuildError(
+                f"{class_name}: cannot translate the equation `{stripped}`: the rumoca/CasADi "
+                "route needs explicit equations, `der(x) = f(...)` for each state x and "
+                "`y = g(...)` for every other variable (write e.g. `der(P) = (Q - P/R)/C` "
+                "instead of `C*der(P) = Q - P/R`)")
+        if m.group("state"):
+            seen_der.add(m.group("state"))
+    missing = [x for x in states if x not in seen_der]
+    if missing:
+        raise BuildError(f"{class_name}: no equation `der({missing[0]}) = ...` for state "
+                         f"{missing[0]}")
 
 
 def base_modelica_for_casadi(text: str, inputs: dict[str, float]) -> tuple[str, list[tuple[str, str]]]:
@@ -125,19 +175,23 @@ def base_modelica_for_casadi(text: str, inputs: dict[str, float]) -> tuple[str, 
 
 
 @contextlib.contextmanager
-def _quiet_stdout():
-    """Silence the C++ importer's messages on file descriptor 1."""
+def _captured_output(path: Path):
+    """Send the C++ importer's messages (file descriptors 1 and 2) to ``path``."""
     import sys
 
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
     try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
+        with open(path, "w") as sink:
+            os.dup2(sink.fileno(), 1)
+            os.dup2(sink.fileno(), 2)
             yield
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        os.close(saved[0])
+        os.close(saved[1])
 
 
 def _casadi_expressions(text: str, class_name: str, x_sym: dict, p_sym: dict):
@@ -152,8 +206,13 @@ def _casadi_expressions(text: str, class_name: str, x_sym: dict, p_sym: dict):
         cwd = os.getcwd()
         try:
             os.chdir(tmp)  # the importer writes scratch folders next to the file
-            with _quiet_stdout():
-                dae = ca.DaeBuilder(class_name.replace(".", "_"), str(path))
+            log = Path(tmp) / "importer.log"
+            try:
+                with _captured_output(log):
+                    dae = ca.DaeBuilder(class_name.replace(".", "_"), str(path))
+            except RuntimeError as e:
+                raise BuildError(f"{class_name}: CasADi's Base Modelica importer failed: {e}\n"
+                                 f"{log.read_text().strip()}") from e
             dae_x = [str(n) for n in dae.x()]
             dae_p = [str(n) for n in dae.p()]
             if dae.nz() or dae.nq():
@@ -206,7 +265,9 @@ def translate(mo_root: Path, class_name: str) -> LumpedModel:
     state_outputs = {v.name for v in rm.outputs if v.name in state_names}
     outputs = [meta(v) for v in rm.outputs if v.name not in state_outputs]
 
-    text, checks = base_modelica_for_casadi(rm.render("base-modelica"),
+    rendered = rm.render("base-modelica")
+    check_explicit_form(rendered, class_name, state_names)
+    text, checks = base_modelica_for_casadi(rendered,
                                             {v.name: v.start for v in inputs})
     x = ca.vertcat(*[ca.SX.sym(n) for n in state_names])
     u = ca.vertcat(*[ca.SX.sym(v.name) for v in inputs])

@@ -1,0 +1,200 @@
+"""A small typed layer over fmpy to run one co-simulation instance of an FMU (FMI 2.0 or 3.0).
+
+Used by the tests and usable by the co-simulation master: variables are addressed by name,
+the FMU's log messages are collected in :attr:`FMUInstance.messages`, and a failed FMI call
+raises :class:`FMUError` carrying those messages. The FMU is extracted once into a private
+temporary folder that :meth:`FMUInstance.close` removes.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+from ctypes import byref
+from pathlib import Path
+from typing import Iterable, Mapping
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+
+
+class FMUError(RuntimeError):
+    """An FMI call returned an error status; ``messages`` holds the FMU's log messages."""
+
+    def __init__(self, call: str, messages: list[str]):
+        super().__init__(f"{call} failed: " + ("; ".join(messages) or "no message from the FMU"))
+        self.messages = messages
+
+
+class FMUInstance:
+    """One initialized co-simulation instance.
+
+    Args:
+        path: the ``.fmu`` file.
+        parameters: parameter values set before initialization (SI units, by name).
+        inputs: input values set during initialization (by name).
+        start_time: the start time [s].
+        logging: ask the FMU for all log messages (errors are always reported).
+    """
+
+    def __init__(self, path: str | Path, parameters: Mapping[str, float] | None = None,
+                 inputs: Mapping[str, float] | None = None, start_time: float = 0.0,
+                 logging: bool = False, instance_name: str = "cosim"):
+        self.path = Path(path)
+        self.md = read_model_description(str(self.path))
+        self.fmi_version = self.md.fmiVersion
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.messages: list[str] = []
+        self._tmp = tempfile.mkdtemp(prefix="cosim-fmu-run-")
+        self._dir = extract(str(self.path), unzipdir=self._tmp)
+        self._fmu = None
+        self._anchor(float(start_time))
+        self._logging = logging
+        self._name = instance_name
+        try:
+            self._instantiate()
+            self.initialize(parameters or {}, inputs or {}, start_time)
+        except BaseException:
+            self.close()
+            raise
+
+    # -- construction ------------------------------------------------------------------
+    def _instantiate(self) -> None:
+        ident = self.md.coSimulation.modelIdentifier
+        if self.fmi_version == "2.0":
+            from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                                   fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                                   fmi2CallbackLoggerTYPE)
+            from fmpy import calloc, free
+            from fmpy.logging import addLoggerProxy
+
+            def logger(env, name, status, category, message):
+                self.messages.append(message.decode("utf-8", "replace"))
+
+            cb = fmi2CallbackFunctions()
+            cb.logger = fmi2CallbackLoggerTYPE(logger)
+            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            addLoggerProxy(byref(cb))
+            self._callbacks = (cb, logger)  # keep alive
+            self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                                  modelIdentifier=ident, instanceName=self._name)
+            self._fmu.instantiate(callbacks=cb, loggingOn=self._logging)
+        else:
+            from fmpy.fmi3 import FMU3Slave
+
+            def log_message(env, status, category, message):
+                self.messages.append(message.decode("utf-8", "replace"))
+
+            self._callbacks = (log_message,)
+            self._fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                                  modelIdentifier=ident, instanceName=self._name)
+            self._fmu.instantiate(loggingOn=self._logging, logMessage=log_message)
+
+    def _call(self, name: str, *args):
+        n = len(self.messages)
+        try:
+            return getattr(self._fmu, name)(*args)
+        except FMICallException as e:
+            raise FMUError(name, self.messages[n:] or [str(e)]) from e
+
+    def _vrs(self, names: Iterable[str]) -> list[int]:
+        try:
+            return [self.vr[n] for n in names]
+        except KeyError as e:
+            raise KeyError(f"{self.md.modelName} has no variable {e.args[0]}") from None
+
+    def initialize(self, parameters: Mapping[str, float], inputs: Mapping[str, float],
+                   start_time: float) -> None:
+        """Set parameters, enter and exit initialization mode with the given inputs."""
+        if self.fmi_version == "2.0":
+            self._call("setupExperiment", None, start_time)
+            self.set(parameters)
+            self._call("enterInitializationMode")
+        else:
+            self.set(parameters)
+            self._call("enterInitializationMode", None, start_time)
+        self.set(inputs)
+        self._call("exitInitializationMode")
+        self._anchor(float(start_time))
+
+    def _anchor(self, t: float) -> None:
+        # time is t_anchor + n*h while the step size h stays the same (no accumulated sums)
+        self.time, self._t_anchor, self._n, self._h = t, t, 0, None
+
+    def reset(self, parameters: Mapping[str, float] | None = None,
+              inputs: Mapping[str, float] | None = None, start_time: float = 0.0) -> None:
+        """Reset the instance and initialize it again (reuse it between runs)."""
+        self._call("reset")
+        self.initialize(parameters or {}, inputs or {}, start_time)
+
+    # -- values ------------------------------------------------------------------------
+    def set(self, values: Mapping[str, float]) -> None:
+        if not values:
+            return
+        vrs = self._vrs(values)
+        vals = [float(v) for v in values.values()]
+        self._call("setReal" if self.fmi_version == "2.0" else "setFloat64", vrs, vals)
+
+    def get(self, *names: str) -> np.ndarray:
+        vrs = self._vrs(names)
+        return np.array(self._call("getReal" if self.fmi_version == "2.0" else "getFloat64", vrs))
+
+    def get_dict(self, names: Iterable[str]) -> dict[str, float]:
+        names = list(names)
+        return dict(zip(names, self.get(*names)))
+
+    def step(self, h: float) -> None:
+        """One communication step of size ``h`` [s] from the current time."""
+        self._call("doStep", self.time, h)
+        if h != self._h:
+            self._t_anchor, self._n, self._h = self.time, 0, h
+        self._n += 1
+        self.time = self._t_anchor + self._n * h
+
+    def directional(self, unknowns: list[str], knowns: list[str], seed: list[float]) -> np.ndarray:
+        return np.array(self._call("getDirectionalDerivative", self._vrs(unknowns),
+                                   self._vrs(knowns), list(seed)))
+
+    # -- FMU state ---------------------------------------------------------------------
+    def get_state(self):
+        return (self._call("getFMUstate" if self.fmi_version == "2.0" else "getFMUState"), self.time)
+
+    def set_state(self, state) -> None:
+        handle, t = state
+        self._call("setFMUstate" if self.fmi_version == "2.0" else "setFMUState", handle)
+        self._anchor(t)
+
+    def free_state(self, state) -> None:
+        self._call("freeFMUstate" if self.fmi_version == "2.0" else "freeFMUState", state[0])
+
+    def serialize(self, state) -> bytes:
+        return bytes(self._call("serializeFMUstate" if self.fmi_version == "2.0"
+                                else "serializeFMUState", state[0]))
+
+    def deserialize(self, data: bytes, time: float):
+        name = "deSerializeFMUstate" if self.fmi_version == "2.0" else "deserializeFMUState"
+        return (self._call(name, data), time)
+
+    # -- end ---------------------------------------------------------------------------
+    def close(self) -> None:
+        if self._fmu is not None:
+            try:
+                self._fmu.terminate()
+            except FMICallException:
+                pass
+            self._fmu.freeInstance()
+            self._fmu = None
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> "FMUInstance":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    @property
+    def raw(self):
+        """The underlying fmpy object (for calls this layer does not wrap)."""
+        return self._fmu

@@ -1,0 +1,28 @@
+"""Fixtures of the 0-D model tests: the FMUs are built once per session from modelica/."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cosim.lumped.build import build_fmus
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory) -> Path:
+    """A fresh build of every FMU (FMI 2.0 and 3.0) from the current Modelica sources."""
+    out = tmp_path_factory.mktemp("fmus")
+    build_fmus(out, log=lambda msg: None)
+    return out
+
+
+@pytest.fixture(scope="session")
+def fmu_path(fmu_dir):
+    """fmu_path("Cosim.Organs.Liver", "3.0") -> path of the built FMU."""
+
+    def path(class_name: str, fmi_version: str) -> Path:
+        p = fmu_dir / f"fmi{fmi_version[0]}" / (class_name.replace(".", "_") + ".fmu")
+        assert p.is_file(), p
+        return p
+
+    return path

@@ -75,19 +75,23 @@ def tool_versions() -> dict[str, str]:
 
 
 def source_file(mo_root: Path, class_name: str) -> Path:
-    """The .mo file of a class in a directory-structured package."""
-    path = mo_root.joinpath(*class_name.split(".")).with_suffix(".mo")
-    if not path.is_file():
-        raise BuildError(f"{class_name}: no source file {path}")
-    return path
+    """The .mo file that defines a class: ``A/B/C.mo``, else ``A/B/package.mo`` (and so on up)."""
+    parts = class_name.split(".")
+    for n in range(len(parts), 0, -1):
+        folder = mo_root.joinpath(*parts[:n - 1])
+        for path in (folder / f"{parts[n - 1]}.mo", folder / parts[n - 1] / "package.mo"):
+            if path.is_file() and re.search(rf"\b(model|block|class)\s+{parts[-1]}\b",
+                                            path.read_text()):
+                return path
+    raise BuildError(f"{class_name}: no source file under {mo_root}")
 
 
 def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def package_hash(mo_root: Path, top: str = "Cosim") -> str:
-    """sha256 over every file of the Modelica package (paths and contents)."""
+def package_hash(mo_root: Path, top: str) -> str:
+    """sha256 over every file of the Modelica package ``top`` (paths and contents)."""
     h = hashlib.sha256()
     for f in sorted((mo_root / top).rglob("*")):
         if f.is_file():
@@ -145,6 +149,8 @@ def parameter_sets(mo_root: Path) -> dict[str, dict]:
     result maps the class name to its base class, description, source and parameter values.
     """
     folder = mo_root.joinpath(*PARAMETER_SET_PACKAGE.split("."))
+    if not (folder / "package.order").is_file():
+        return {}
     order = (folder / "package.order").read_text().split()
     sets = {}
     for name in order:
@@ -203,7 +209,8 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
     manifest = {
         "generator": "cosim build-fmus (cosim.lumped.build)",
         "tools": tools,
-        "modelica_package_sha256": package_hash(mo_root),
+        "modelica_packages_sha256": {top: package_hash(mo_root, top)
+                                     for top in sorted({m.split(".")[0] for m in models})},
         "integrator": "exponential Rosenbrock-Euler (exact for linear models with inputs held "
                       "over the step; order 2 otherwise; L-stable)",
         "fmus": entries,

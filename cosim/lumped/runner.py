@@ -18,6 +18,51 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 
 
+# fmpy's native logger proxy (which formats FMI 2 variadic messages) keeps one Python logger
+# for the whole process, so there is one module-level logger that is never freed; it
+# dispatches on the component environment to the instance's message list, and prints
+# messages of other FMUs like fmpy's default logger does.
+_FMI2_SINKS: dict[int, list[str]] = {}
+_FMI2_LOGGER = None
+_next_key = [1]
+
+
+def _fmi2_log(env, instance_name, status, category, message) -> None:
+    text = message.decode("utf-8", "replace") if message else ""
+    sink = _FMI2_SINKS.get(env or 0)
+    if sink is not None:
+        sink.append(text)
+    else:
+        label = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"][status] \
+            if 0 <= status < 6 else str(status)
+        print(f"[{label}] {text}")
+
+
+def _register_fmi2_sink(messages: list[str]) -> int:
+    key = _next_key[0]
+    _next_key[0] += 1
+    _FMI2_SINKS[key] = messages
+    return key
+
+
+def _fmi2_callbacks(key: int):
+    global _FMI2_LOGGER
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    if _FMI2_LOGGER is None:
+        _FMI2_LOGGER = fmi2CallbackLoggerTYPE(_fmi2_log)
+    cb = fmi2CallbackFunctions()
+    cb.logger = _FMI2_LOGGER
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = key
+    addLoggerProxy(byref(cb))
+    return cb
+
+
 class FMUError(RuntimeError):
     """An FMI call returned an error status; ``messages`` holds the FMU's log messages."""
 
@@ -63,21 +108,11 @@ class FMUInstance:
     def _instantiate(self) -> None:
         ident = self.md.coSimulation.modelIdentifier
         if self.fmi_version == "2.0":
-            from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                                   fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                                   fmi2CallbackLoggerTYPE)
-            from fmpy import calloc, free
-            from fmpy.logging import addLoggerProxy
+            from fmpy.fmi2 import FMU2Slave
 
-            def logger(env, name, status, category, message):
-                self.messages.append(message.decode("utf-8", "replace"))
-
-            cb = fmi2CallbackFunctions()
-            cb.logger = fmi2CallbackLoggerTYPE(logger)
-            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            addLoggerProxy(byref(cb))
-            self._callbacks = (cb, logger)  # keep alive
+            self._sink_key = _register_fmi2_sink(self.messages)
+            cb = _fmi2_callbacks(self._sink_key)
+            self._callbacks = (cb,)  # keep alive
             self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                                   modelIdentifier=ident, instanceName=self._name)
             self._fmu.instantiate(callbacks=cb, loggingOn=self._logging)
@@ -186,6 +221,7 @@ class FMUInstance:
                 pass
             self._fmu.freeInstance()
             self._fmu = None
+        _FMI2_SINKS.pop(getattr(self, "_sink_key", None), None)
         shutil.rmtree(self._tmp, ignore_errors=True)
 
     def __enter__(self) -> "FMUInstance":

@@ -250,8 +250,10 @@ def translate(mo_root: Path, class_name: str) -> LumpedModel:
                              "(CasADi's Base Modelica importer handles scalar variables only)")
 
     def meta(v, start=None) -> Variable:
+        # rumoca's VariableInfo leaves `quantity` empty; the flat IR has it
+        quantity = v.quantity or flat.get(v.name, {}).get("quantity")
         return Variable(name=v.name, description=v.description or "", unit=v.unit,
-                        quantity=v.quantity, start=start, min=v.min, max=v.max, nominal=v.nominal)
+                        quantity=quantity, start=start, min=v.min, max=v.max, nominal=v.nominal)
 
     parameters = [meta(v, v.value) for v in rm.parameters]
     inputs = []
@@ -262,7 +264,9 @@ def translate(mo_root: Path, class_name: str) -> LumpedModel:
         inputs.append(meta(v, float(_expr(node, v.name, {}))))
     states = [meta(v) for v in rm.states]
     state_names = [v.name for v in states]
-    state_outputs = {v.name for v in rm.outputs if v.name in state_names}
+    # rumoca lists a state declared `output` among the states only: read its causality
+    state_outputs = {n for n in state_names
+                     if isinstance(flat[n].get("causality"), dict) and "Output" in flat[n]["causality"]}
     outputs = [meta(v) for v in rm.outputs if v.name not in state_outputs]
 
     rendered = rm.render("base-modelica")

@@ -1,0 +1,27 @@
+"""The repository's fmus/ folder (written by the set-up's `cosim build-fmus`) is up to date:
+every FMU has the hash recorded in the manifest and was built from the current .mo source."""
+from __future__ import annotations
+
+import hashlib
+import json
+
+import pytest
+
+from cosim.lumped.build import MODELS, package_hash, repo_root
+
+
+def test_fmus_folder_matches_manifest_and_sources():
+    folder = repo_root() / "fmus"
+    manifest_path = folder / "manifest.json"
+    if not manifest_path.is_file():
+        pytest.fail("fmus/manifest.json is missing: run `cosim build-fmus` (README set-up)")
+    manifest = json.loads(manifest_path.read_text())
+    assert {e["model"] for e in manifest["fmus"]} == set(MODELS)
+    for e in manifest["fmus"]:
+        fmu = folder / e["file"]
+        assert hashlib.sha256(fmu.read_bytes()).hexdigest() == e["sha256"], fmu
+        src = repo_root() / e["source"]
+        assert hashlib.sha256(src.read_bytes()).hexdigest() == e["source_sha256"], \
+            f"{src} changed since fmus/ was built: run `cosim build-fmus`"
+    assert manifest["modelica_packages_sha256"]["Cosim"] == package_hash(repo_root() / "modelica",
+                                                                          "Cosim")

@@ -29,19 +29,14 @@ from typing import Callable
 
 import casadi as ca
 
-from . import codegen, fmi_xml, package
+from . import codegen, fmi_xml, omc, package
 from .errors import BuildError
 from .fallback import FALLBACKS
 from .model import LumpedModel
 from .translate import load_rumoca, rumoca_version, translate
 
-#: the model classes built into FMUs
-MODELS = (
-    "Cosim.Terminals.RCR",
-    "Cosim.Terminals.RCRPressureInput",
-    "Cosim.Terminals.Resistance",
-    "Cosim.Organs.Liver",
-)
+#: packages whose classes (listed in their package.order) are built into FMUs
+FMU_PACKAGES = ("Cosim.Terminals", "Cosim.Organs")
 FMI_VERSIONS = ("2.0", "3.0")
 PARAMETER_SET_PACKAGE = "Cosim.ParameterSets"
 
@@ -72,6 +67,22 @@ def tool_versions() -> dict[str, str]:
         "fmi_headers": f"fmpy {fmpy.__version__} c-code",
         "cc": package.compiler_version(),
     }
+
+
+def discover_models(mo_root: Path, packages: tuple[str, ...] = FMU_PACKAGES) -> tuple[str, ...]:
+    """The classes to build: every entry of the ``package.order`` of each package."""
+    models = []
+    for pkg in packages:
+        order = mo_root.joinpath(*pkg.split(".")) / "package.order"
+        if not order.is_file():
+            raise BuildError(f"{pkg}: no package.order at {order}")
+        models += [f"{pkg}.{name}" for name in order.read_text().split()]
+    return tuple(models)
+
+
+_REPO_MODELICA = Path(__file__).resolve().parents[2] / "modelica"
+#: the model classes of the repository's modelica/ folder (empty outside a checkout)
+MODELS = discover_models(_REPO_MODELICA) if (_REPO_MODELICA / "Cosim").is_dir() else ()
 
 
 def source_file(mo_root: Path, class_name: str) -> Path:
@@ -171,14 +182,19 @@ def parameter_sets(mo_root: Path) -> dict[str, dict]:
 
 
 def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
-               mo_root: Path | None = None, models: tuple[str, ...] = MODELS) -> list[Path]:
+               mo_root: Path | None = None, models: tuple[str, ...] | None = None) -> list[Path]:
     """Build every model of ``models`` into FMI 2.0 and FMI 3.0 FMUs under ``out_dir``.
+
+    ``models`` defaults to the classes listed in the ``package.order`` files of
+    :data:`FMU_PACKAGES` under ``mo_root`` (default: the repository's ``modelica/``).
 
     Writes ``manifest.json`` and ``parameter_sets.json`` next to the FMUs and returns the FMU
     paths. Raises :class:`BuildError` (naming the model) if a model cannot be built.
     """
     mo_root = Path(mo_root) if mo_root is not None else default_modelica_root()
     out_dir = Path(out_dir)
+    if models is None:
+        models = discover_models(mo_root)
     out_dir.mkdir(parents=True, exist_ok=True)
     tools = tool_versions()
     log(f"building FMUs from {mo_root} into {out_dir} (rumoca {tools['rumoca']}, "
@@ -204,6 +220,21 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
             })
             paths.append(path)
             log(f"  {class_name} -> {path} (FMI {version}, {model.route})")
+    omc_exe = omc.find_omc()
+    if omc_exe:
+        tools["openmodelica"] = omc.omc_version(omc_exe)
+        log(f"OpenModelica found ({tools['openmodelica']}): exporting FMI 2.0 FMUs with it too")
+        for class_name in models:
+            path = omc.export_fmi2(omc_exe, mo_root, class_name, out_dir)
+            src = source_file(mo_root, class_name)
+            entries.append({
+                "file": path.relative_to(out_dir).as_posix(), "model": class_name,
+                "fmi_version": "2.0", "interfaces": ["ModelExchange", "CoSimulation"],
+                "platforms": [], "sha256": _sha256(path.read_bytes()), "route": "openmodelica",
+                "source": src.relative_to(mo_root.parent).as_posix(),
+                "source_sha256": _sha256(src.read_bytes()), "notes": [tools["openmodelica"]],
+            })
+            log(f"  {class_name} -> {path} (FMI 2.0, OpenModelica)")
     sets = parameter_sets(mo_root)
     (out_dir / "parameter_sets.json").write_text(json.dumps(sets, indent=2, sort_keys=True) + "\n")
     manifest = {

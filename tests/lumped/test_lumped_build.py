@@ -104,3 +104,38 @@ def test_fallback_route_gives_the_same_fmu_behaviour(fmu_path, tmp_path, monkeyp
                     rows.append(fmu.get(*outs))
             res.append(np.array(rows))
         np.testing.assert_allclose(res[0], res[1], rtol=1e-13, atol=0)
+
+
+def test_openmodelica_route_is_used_when_omc_is_on_path(tmp_path, monkeypatch):
+    """With `omc` on PATH the build also exports FMI 2.0 FMUs with it. OpenModelica cannot be
+    installed here, so a stand-in `omc` records the script it is given and writes an FMU."""
+    import os
+    import stat
+    import sys
+
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    fake = bin_dir / "omc"
+    fake.write_text(
+        f"#!{sys.executable}\n"
+        "import re, sys, zipfile, pathlib\n"
+        "if sys.argv[1] == '--version':\n"
+        "    print('OpenModelica v0.0.0-stand-in'); sys.exit(0)\n"
+        "text = pathlib.Path(sys.argv[1]).read_text()\n"
+        f"pathlib.Path({str(tmp_path / 'script.mos')!r}).write_text(text)\n"
+        "prefix = re.search(r'fileNamePrefix=\"(\\w+)\"', text).group(1)\n"
+        "with zipfile.ZipFile(prefix + '.fmu', 'w') as z:\n"
+        "    z.writestr('modelDescription.xml', '<fmiModelDescription/>')\n")
+    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    monkeypatch.delenv("COSIM_USE_OMC", raising=False)
+    build_fmus(tmp_path / "out", log=lambda m: None, models=("Cosim.Terminals.Resistance",))
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    omc_entries = [e for e in manifest["fmus"] if e["route"] == "openmodelica"]
+    assert [e["file"] for e in omc_entries] == ["omc/fmi2/Cosim_Terminals_Resistance.fmu"]
+    assert manifest["tools"]["openmodelica"] == "OpenModelica v0.0.0-stand-in"
+    script = (tmp_path / "script.mos").read_text()
+    assert 'buildModelFMU(Cosim.Terminals.Resistance, version="2.0", fmuType="me_cs"' in script
+    assert "modelica/Cosim/package.mo" in script
+    # the FMUs of the rumoca/CasADi route are still built and listed
+    assert {e["route"] for e in manifest["fmus"]} == {"openmodelica", "rumoca+casadi"}

@@ -132,7 +132,12 @@ int cm_set_real(cm_instance* inst, const unsigned int* vr, size_t n, const doubl
   for (k = 0; k < n; k++) {
     int i = vr_index(vr[k]);
     double x = value[k];
-    if (vr[k] == 0 || i >= CM_NV) {
+    if (vr[k] == 0) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: time (value reference 0) cannot be set",
+              fname);
+      return CM_ERROR;
+    }
+    if (i >= CM_NV) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: unknown value reference %u", fname, vr[k]);
       return CM_ERROR;
     }
@@ -478,8 +483,7 @@ int cm_expm(int n, const double* a, double* e, double* x, double* num, double* d
       den[i] += sg * c[k] * e[i];
     }
     if (k < 6) {
-      /* e = e * x, using piv-free scratch: reuse 'a'-independent buffer via num? no: temp */
-      double tmp[CM_NA * CM_NA];
+      double tmp[CM_NA * CM_NA]; /* e = e * x */
       matmul(n, e, x, tmp);
       for (i = 0; i < n * n; i++) e[i] = tmp[i];
     }

@@ -18,7 +18,7 @@ from cosim.boundary_conditions import RCR, Flow, PeriodicTable
 from cosim.observers import Probe, StopAfterCycles
 from cosim.physics.blood import Blood
 from cosim.run import run
-from cosim.solver import VesselSolver
+from cosim.solver import VesselSolver  # one-vessel network
 from cosim.vessel import Vessel
 
 BLOOD = Blood(rho=1060.0, mu=0.004)

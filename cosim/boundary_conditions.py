@@ -10,6 +10,7 @@ flows and velocities are positive in the direction of increasing ``x``.
 ``Area(waveform)``            prescribed ``A(t)`` [m^2]
 ``Velocity(waveform)``        prescribed ``u(t)`` [m/s]; ``Closed()`` is ``u = 0``
 ``NonReflecting()``           absorbing end: the incoming characteristic keeps its initial value
+``Reflection(R_t)``           openBF's reflection outlet (``R_t = 0``: absorbing)
 ``Resistance(R, P_out)``      terminal resistance (`eq:bound_FEM`)
 ``RCR(R_p, R_d, C, P_out)``   three-element Windkessel (`eq:RCR_PC`, `eq:alg_RA_solve_Av`),
                               integrated exactly; ``P_C0`` is the initial capacitor pressure
@@ -213,6 +214,26 @@ def Closed() -> Velocity:
 class NonReflecting(EndCondition):
     """Absorbing end: the incoming characteristic keeps the value it has in the initial state."""
     kind = codes.END_NONREFLECTING
+
+
+class Reflection(EndCondition):
+    """openBF's reflection outlet: the incoming characteristic's change is ``-R_t`` times the
+    outgoing one's (``R_t = 0``: absorbing; ``R_t = 1``: a closed end)."""
+    kind = codes.END_REFLECTION
+
+    def __init__(self, R_t: float):
+        if not (isinstance(R_t, (int, float)) and math.isfinite(R_t) and -1 <= R_t <= 1):
+            raise InputError("reflection coefficient out of range", key="Rt", value=R_t,
+                             allowed="-1 <= R_t <= 1")
+        self.R_t = float(R_t)
+
+    def parameters(self):
+        p = np.zeros(4)
+        p[codes.PAR_RT] = self.R_t
+        return p
+
+    def describe(self):
+        return f"Reflection(R_t={self.R_t:g})"
 
 
 class Periodic(EndCondition):

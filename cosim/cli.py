@@ -39,9 +39,10 @@ def cmd_run(args) -> int:
     probes = scen.probes()
     out = Path(args.out)
     if not args.quiet:
-        v = scen.vessel
-        print(f"cosim {__version__}: {scen.spec.name}: vessel {v.name!r}, {v.n_cells} cells of "
-              f"{v.dx * 1e3:.3g} mm, order {solver.order}, dt = {solver.dt:.3g} s", file=sys.stderr)
+        net = scen.network
+        print(f"cosim {__version__}: {scen.spec.name}: {len(net.vessels)} vessel(s), "
+              f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
+              f"{solver.order}, dt = {solver.dt:.3g} s", file=sys.stderr)
     try:
         result = run(solver, probes=probes, stop=scen.stop,
                      sample_interval=scen.spec.run.sample_interval, period=scen.period,

@@ -2,13 +2,14 @@
 
 Files of a run (``DIR`` is the output folder):
 
-* ``<vessel>_P.csv``, ``<vessel>_Q.csv``, ``<vessel>_A.csv``, ``<vessel>_u.csv``: the last cardiac
-  cycle at ``x = 0, L/4, L/2, 3L/4, L``; header ``t,x0,x1,x2,x3,x4``; SI units (Pa, m^3/s, m^2,
-  m/s), as openBF writes them;
+* for every vessel, ``<vessel>_P.csv``, ``<vessel>_Q.csv``, ``<vessel>_A.csv``, ``<vessel>_u.csv``:
+  the last cardiac cycle at ``x = 0, L/4, L/2, 3L/4, L`` (the probes ``<vessel>@x0`` ..
+  ``<vessel>@x4``); header ``t,x0,x1,x2,x3,x4``; SI units (Pa, m^3/s, m^2, m/s), openBF's layout;
 * ``probe_<name>.csv``: the whole run at each user probe, header ``t,A,Q,u,P`` (SI);
 * ``summary.json``: status, stop reason, periodic-state verdict, counters, timings, versions;
-* ``waveforms.png``: pressure [mmHg] and flow [ml/s] over the last cycle along the vessel and at
-  the probes, and the pressure history at mid-length.
+* ``waveforms.png``: pressure [mmHg] and flow [ml/s] over the last cycle at mid-length of the
+  vessels (a selection of 12 in large networks) and at the probes, the pressure range along the
+  network, and the pressure history of the first vessel.
 
 Everything is first written into a temporary folder beside ``DIR`` and moved into ``DIR`` only
 when complete, so a failed run never leaves a half-written file.
@@ -55,16 +56,19 @@ def write_result(result: RunResult, out: Path, *, plots: bool = True,
     written = []
     with atomic_directory(out) as tmp:
         names = [p.name for p in result.probes]
-        vessel = result.solver.vessel.name
-        std = [f"{vessel}@x{i}" for i in range(5)]
         series = result.series
-        if result.status == "ok" and all(s in names for s in std):
-            sl = result.last_cycle()
-            idx = [names.index(s) for s in std]
-            t = series.t[sl]
+        std = set()
+        sl = result.last_cycle()
+        t = series.t[sl]
+        for vessel in result.solver.names:
+            cols = [f"{vessel}@x{i}" for i in range(5)]
+            std.update(cols)
+            if result.status != "ok" or not all(c in names for c in cols):
+                continue
+            idx = [names.index(c) for c in cols]
             for q in ("P", "Q", "A", "u"):
                 vals = series.values(q)[sl][:, idx]
-                _write_csv(tmp / f"{vessel}_{q}.csv", ["t"] + [f"x{i}" for i in range(5)],
+                _write_csv(tmp / f"{_safe(vessel)}_{q}.csv", ["t"] + [f"x{i}" for i in range(5)],
                            [t] + [vals[:, k] for k in range(5)])
         for j, p in enumerate(result.probes):
             if p.name in std:
@@ -94,32 +98,57 @@ def _json_default(o):
 
 
 def plot_waveforms(result: RunResult, path: Path):
-    """Pressure and flow over the last cycle at the probes, and the pressure history."""
+    """Waveforms over the last cycle, the pressure range along the network, the history."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     series = result.series
     sl = result.last_cycle()
-    t = series.t[sl]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
-    L = result.solver.vessel.length
-    colors = plt.cm.viridis(np.linspace(0, 0.9, len(result.probes)))
-    for j, p in enumerate(result.probes):
-        label = f"{p.name} (x = {100 * p.x:.3g} cm)" if "@" not in p.name else f"x = {p.x / L:.2f} L"
-        axes[0].plot(t - t[0], series.values("P")[sl, j] / MMHG, color=colors[j], label=label)
-        axes[1].plot(t - t[0], series.values("Q")[sl, j] * 1e6, color=colors[j], label=label)
+    t = series.t[sl] - series.t[sl][0]
+    names = [p.name for p in result.probes]
+    vessels = result.solver.names
+    shown = vessels if len(vessels) <= 12 else [vessels[int(i)] for i in
+                                                np.linspace(0, len(vessels) - 1, 12)]
+    curves = [(f"{v}@x2", v) for v in shown if f"{v}@x2" in names]
+    curves += [(p.name, f"{p.name} ({p.vessel}, x = {100 * p.x:.3g} cm)")
+               for p in result.probes if "@x" not in p.name]
+    fig, axes = plt.subplots(1, 4, figsize=(20, 4.4), constrained_layout=True)
+    colors = plt.cm.viridis(np.linspace(0, 0.9, max(len(curves), 1)))
+    for (name, label), col in zip(curves, colors):
+        j = names.index(name)
+        axes[0].plot(t, series.values("P")[sl, j] / MMHG, color=col, label=label)
+        axes[1].plot(t, series.values("Q")[sl, j] * 1e6, color=col, label=label)
     axes[0].set(xlabel="time in last cycle [s]", ylabel="pressure [mmHg]",
-                title=f"{result.solver.vessel.name}: pressure")
+                title="pressure at mid-length" + (" and probes" if len(curves) > len(shown) else ""))
     axes[1].set(xlabel="time in last cycle [s]", ylabel="flow [ml/s]", title="flow")
-    axes[0].legend(fontsize=7)
-    mid = [p.name for p in result.probes].index(f"{result.solver.vessel.name}@x2") \
-        if f"{result.solver.vessel.name}@x2" in [p.name for p in result.probes] else 0
-    axes[2].plot(series.t, series.values("P")[:, mid] / MMHG, lw=0.8)
-    axes[2].set(xlabel="time [s]", ylabel="pressure [mmHg]",
-                title=f"whole run at {result.probes[mid].name}")
+    axes[0].legend(fontsize=6, ncol=1 + len(curves) // 8)
+    # pressure along the network: min, mean, max over the last cycle at x0..x4 of each vessel
+    pos, lo, mean, hi, ticks = [], [], [], [], []
+    for k, v in enumerate(vessels):
+        cols = [f"{v}@x{i}" for i in range(5)]
+        if not all(c in names for c in cols):
+            continue
+        P = series.values("P")[sl][:, [names.index(c) for c in cols]] / MMHG
+        pos.extend(k + np.linspace(0, 0.8, 5))
+        lo.extend(P.min(0))
+        mean.extend(P.mean(0))
+        hi.extend(P.max(0))
+        ticks.append(k + 0.4)
+    if pos:
+        axes[2].fill_between(pos, lo, hi, alpha=0.3, step=None, label="min-max")
+        axes[2].plot(pos, mean, ".-", ms=3, label="mean")
+        if len(vessels) <= 12:
+            axes[2].set_xticks(ticks, vessels, rotation=45, ha="right", fontsize=7)
+        axes[2].legend(fontsize=7)
+    axes[2].set(ylabel="pressure [mmHg]", title="pressure along the network (last cycle)",
+                xlabel="vessel (x = 0 .. L within each)" if len(vessels) > 12 else "")
+    first = names.index(f"{vessels[0]}@x2") if f"{vessels[0]}@x2" in names else 0
+    axes[3].plot(series.t, series.values("P")[:, first] / MMHG, lw=0.8)
+    axes[3].set(xlabel="time [s]", ylabel="pressure [mmHg]",
+                title=f"whole run at {names[first]}")
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{result.stop.reason}", fontsize=9)
-    fig.savefig(path, dpi=110)
+    fig.suptitle(result.stop.reason, fontsize=9)
+    fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -18,7 +18,7 @@ import numpy as np
 from cosim import __version__
 from cosim.errors import InputError, NumericalError
 from cosim.observers import PeriodicState, Probe, SampleSeries, StopRule
-from cosim.solver import VesselSolver
+from cosim.solver import NetworkSolver
 
 ProgressCallback = Callable[[dict], None]
 
@@ -27,7 +27,7 @@ ProgressCallback = Callable[[dict], None]
 class RunResult:
     """What a run produced: samples, the stop rule's verdict, counters and timings."""
 
-    solver: VesselSolver
+    solver: NetworkSolver
     probes: list[Probe]
     series: SampleSeries
     stop: StopRule
@@ -65,10 +65,12 @@ class RunResult:
             "wall_time_s": self.wall_time,
             "scheme": {"order": s.order, "limiter": s.limiter if s.order == 2 else None,
                        "cfl_target": None if s.fixed_dt else s.cfl, "cfl_limit": s.cfl_limit,
-                       "fixed_dt": s.fixed_dt, "fast_path": s.fast},
+                       "fixed_dt": s.fixed_dt},
             "counters": s.counters(),
-            "vessel": {"name": s.vessel.name, "length_m": s.vessel.length,
-                       "cells": s.vessel.n_cells, "dx_m": s.vessel.dx},
+            "network": {"vessels": len(s.names), "junctions": len(s.network.junctions),
+                        "cells": int(s.off[-1])},
+            "vessels": [{"name": v.name, "length_m": v.length, "cells": v.n_cells, "dx_m": v.dx,
+                         "law": v.law.name} for v in s.network.vessels],
             "sample_interval_s": self.sample_interval,
             "samples": self.series.n,
             "versions": _versions(),
@@ -87,7 +89,7 @@ def _versions() -> dict:
             "numba": numba.__version__, "scipy": scipy.__version__}
 
 
-def steps_per_interval(solver: VesselSolver, interval: float) -> int:
+def steps_per_interval(solver: NetworkSolver, interval: float) -> int:
     """Make the step divide the sample interval; returns the steps per interval."""
     if not (math.isfinite(interval) and interval > 0):
         raise InputError("sample interval must be positive", key="sample_interval", value=interval)
@@ -103,14 +105,16 @@ def steps_per_interval(solver: VesselSolver, interval: float) -> int:
     return m
 
 
-def run(solver: VesselSolver, *, probes: list[Probe], stop: StopRule, sample_interval: float,
+def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_interval: float,
         period: float | None = None, progress: ProgressCallback | None = None,
         progress_every: float = 1.0) -> RunResult:
     """Run until the stop rule says so. See the module doc."""
-    for p in probes:
-        if not (0.0 <= p.x <= solver.vessel.length * (1 + 1e-12)):
-            raise InputError(f"probe {p.name!r} lies outside the vessel", key="x", value=p.x,
-                             allowed=f"0 <= x <= {solver.vessel.length:g} m")
+    vidx = np.array([_vessel_of(solver, p) for p in probes], dtype=int)
+    for p, i in zip(probes, vidx):
+        L = solver.network.vessels[i].length
+        if not (0.0 <= p.x <= L * (1 + 1e-12)):
+            raise InputError(f"probe {p.name!r} lies outside vessel {solver.names[i]!r}",
+                             key="x", value=p.x, allowed=f"0 <= x <= {L:g} m")
     if isinstance(stop, PeriodicState):
         stop.bind(sample_interval)
     m = steps_per_interval(solver, sample_interval)
@@ -120,9 +124,10 @@ def run(solver: VesselSolver, *, probes: list[Probe], stop: StopRule, sample_int
     last_report = t_wall
     result = RunResult(solver, probes, series, stop, sample_interval, period, 0.0)
 
+    plan = solver.probe_plan(vidx, xs)
+
     def record():
-        A, Q, u, P = solver.sample(xs)
-        series.append(solver.t, np.array([A, Q, u, P]))
+        series.append(solver.t, solver.sample(plan))
 
     try:
         record()
@@ -148,3 +153,12 @@ def run(solver: VesselSolver, *, probes: list[Probe], stop: StopRule, sample_int
         raise
     result.wall_time = time.perf_counter() - t_wall
     return result
+
+
+def _vessel_of(solver: NetworkSolver, probe: Probe) -> int:
+    if probe.vessel is None:
+        if len(solver.names) == 1:
+            return 0
+        raise InputError(f"probe {probe.name!r} does not say which vessel it is in",
+                         key="vessel", allowed=", ".join(solver.names))
+    return solver.network.index(probe.vessel)

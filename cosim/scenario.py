@@ -21,7 +21,8 @@ from cosim import boundary_conditions as bc
 from cosim.errors import InputError
 from cosim.observers import PeriodicState, Probe, StopAfterCycles, StopAtTime
 from cosim.physics.blood import Blood
-from cosim.solver import VesselSolver
+from cosim.network import Network
+from cosim.solver import NetworkSolver
 from cosim.units import to_si
 from cosim.vessel import Vessel
 
@@ -49,7 +50,7 @@ Angle = Annotated[float, _q("degree")]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
 
 
 class BloodSpec(Strict):
@@ -61,6 +62,8 @@ class BloodSpec(Strict):
 
 class VesselSpec(Strict):
     name: str = Field(min_length=1)
+    start: Optional[Union[str, int]] = Field(None, alias="from")
+    end: Optional[Union[str, int]] = Field(None, alias="to")
     law: Literal["artery", "vein"] = "artery"
     length: Length
     dx: Length
@@ -74,6 +77,7 @@ class VesselSpec(Strict):
     K: Optional[Pressure_] = None
     P0: Pressure_ = 0.0
     inclination: Angle = 0.0
+    profile_order: Optional[float] = Field(None, gt=0)
 
 
 class TableWaveform(Strict):
@@ -158,6 +162,7 @@ class NumericsSpec(Strict):
 
 class ProbeSpec(Strict):
     name: str = Field(min_length=1)
+    vessel: Optional[str] = None
     x: Length
 
 
@@ -183,8 +188,9 @@ class ScenarioSpec(Strict):
     description: str = ""
     blood: BloodSpec = BloodSpec()
     vessels: list[VesselSpec] = Field(min_length=1)
-    inlet: EndSpec
-    outlet: EndSpec
+    inlet: Optional[EndSpec] = None
+    outlet: Optional[EndSpec] = None
+    nodes: Optional[dict[Union[str, int], EndSpec]] = None
     numerics: NumericsSpec = NumericsSpec()
     probes: list[ProbeSpec] = []
     run: RunSpec
@@ -200,17 +206,40 @@ class Scenario:
 
     def __init__(self, spec: ScenarioSpec, path: Path):
         self.spec, self.path, self.base = spec, path, path.parent
-        if len(spec.vessels) != 1:
-            raise InputError("this version runs single-vessel scenarios; networks of vessels "
-                             "joined at junctions are not supported yet", source=str(path),
-                             key="vessels", value=f"{len(spec.vessels)} vessels", allowed="1 vessel")
         self.blood = Blood(spec.blood.rho, spec.blood.mu, spec.blood.profile_order,
                            spec.blood.friction)
-        self.vessel = self._vessel(spec.vessels[0], "vessels[0]")
-        self.inlet = self._end(spec.inlet, "inlet")
-        self.outlet = self._end(spec.outlet, "outlet")
+        self.vessels = [self._vessel(v, f"vessels[{i}]") for i, v in enumerate(spec.vessels)]
+        self.network = self._network()
         self.period = self._period()
         self.stop = self._stop()
+
+    def _network(self) -> Network:
+        spec = self.spec
+        single = len(spec.vessels) == 1 and spec.vessels[0].start is None \
+            and spec.vessels[0].end is None
+        if single:
+            if spec.nodes is not None or spec.inlet is None or spec.outlet is None:
+                raise self._err("a single vessel without 'from'/'to' nodes needs 'inlet' and "
+                                "'outlet' conditions (and no 'nodes')", "inlet",
+                                allowed="inlet + outlet, or from/to nodes + nodes")
+            return Network.single(self.vessels[0], self._end(spec.inlet, "inlet"),
+                                  self._end(spec.outlet, "outlet"))
+        if spec.inlet is not None or spec.outlet is not None:
+            raise self._err("a network gives its conditions under 'nodes', by node name",
+                            "inlet" if spec.inlet is not None else "outlet",
+                            allowed="nodes: {<node>: <condition>}")
+        for i, v in enumerate(spec.vessels):
+            for key, val in (("from", v.start), ("to", v.end)):
+                if val is None:
+                    raise self._err("missing value: each vessel of a network names its nodes",
+                                    f"vessels[{i}].{key}", allowed="a node name")
+        conds = {str(k): self._end(e, f"nodes.{k}") for k, e in (spec.nodes or {}).items()}
+        return Network.from_nodes(self.vessels, [(str(v.start), str(v.end)) for v in spec.vessels],
+                                  conds, source=str(self.path))
+
+    @property
+    def vessel(self) -> Vessel:
+        return self.vessels[0]
 
     def _err(self, what, key, value=None, allowed=None):
         return InputError(what, source=str(self.path), key=key, value=value, allowed=allowed)
@@ -292,7 +321,7 @@ class Scenario:
             if not r.period > 0:
                 raise self._err("must be positive", "run.period", r.period)
             return r.period
-        for end in (self.inlet, self.outlet):
+        for end in self.network.conditions.values():
             p = getattr(end.waveform, "period", None)
             if p:
                 return p
@@ -313,21 +342,31 @@ class Scenario:
             return StopAfterCycles(self.period, r.cycles)
         return PeriodicState(self.period, r.periodic.tolerance, r.periodic.max_cycles)
 
-    def solver(self) -> VesselSolver:
+    def solver(self) -> NetworkSolver:
         n = self.spec.numerics
-        return VesselSolver(self.vessel, self.blood, self.inlet, self.outlet, order=n.order,
-                            limiter=n.limiter, dt=n.dt, cfl=n.cfl)
+        friction = {v.name: Blood(self.blood.rho, self.blood.mu, spec.profile_order).K_f
+                    for v, spec in zip(self.vessels, self.spec.vessels)
+                    if spec.profile_order is not None}
+        return NetworkSolver(self.network, self.blood, order=n.order, limiter=n.limiter, dt=n.dt,
+                             cfl=n.cfl, friction=friction)
 
     def probes(self) -> list[Probe]:
-        """The standard points x = 0, L/4, L/2, 3L/4, L of the vessel, then the user's probes."""
-        v = self.vessel
-        std = [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name) for i in range(5)]
+        """x = 0, L/4, L/2, 3L/4, L of every vessel (``<vessel>@x0..4``), then the user's."""
+        std = [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name)
+               for v in self.vessels for i in range(5)]
+        names = [v.name for v in self.vessels]
         user = []
         for i, p in enumerate(self.spec.probes):
-            if not (0 <= p.x <= v.length):
+            vname = p.vessel if p.vessel is not None else (names[0] if len(names) == 1 else None)
+            if vname not in names:
+                raise self._err("probe in an unknown vessel" if p.vessel else
+                                "a probe in a network must name its vessel",
+                                f"probes[{i}].vessel", p.vessel, ", ".join(names))
+            L = self.vessels[names.index(vname)].length
+            if not (0 <= p.x <= L):
                 raise self._err(f"probe {p.name!r} lies outside the vessel", f"probes[{i}].x",
-                                p.x, f"0 <= x <= {v.length:g} m")
-            user.append(Probe(p.name, p.x, v.name))
+                                p.x, f"0 <= x <= {L:g} m")
+            user.append(Probe(p.name, p.x, vname))
         return std + user
 
 

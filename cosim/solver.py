@@ -1,18 +1,18 @@
-"""One vessel with its two end conditions: state, time step and stepping (the Python side).
+"""A vessel network's state, time step and stepping (the Python side of the hot loop).
 
-The state is small and mutable (``A``, ``Q`` per cell, the end conditions' own states);
-the description (:class:`~cosim.vessel.Vessel`, :class:`~cosim.physics.Blood`, the conditions)
-is immutable. Time is ``t = t_start + n dt`` with an integer step counter ``n``, never an
-accumulated sum; ``t_start`` moves only when ``dt`` changes.
+The state is small and mutable (``A``, ``Q`` per cell, packed over all vessels, and the end
+conditions' own states); the description (:class:`~cosim.network.Network`,
+:class:`~cosim.physics.Blood`) is immutable. Time is ``t = t_start + n dt`` with an integer step
+counter ``n``, never an accumulated sum; ``t_start`` moves only when ``dt`` changes.
 
 Time step. With ``dt=None`` the step is chosen from the CFL condition
-``dt max(|u| + sqrt(3) gamma) <= cfl dx`` (``cfl`` defaults to 0.9 of the scheme's limit) and
-made to divide the sampling interval, so that samples fall on steps; if the wave speed grows
-during the run, the chunk that would break the limit is redone with a smaller step. A fixed
-``dt`` is checked at every step; a violation raises :class:`~cosim.errors.NumericalError` naming the
-vessel, the time and the admissible ``dt``. The limits are 1 for the first-order scheme
-(paper, `ch:FEM_1D_vessel`) and 1/2 for the second-order one (positivity of the MUSCL
-reconstruction, Audusse et al. 2004).
+``dt max(|u| + sqrt(3) gamma) / dx <= cfl`` over all vessels (``cfl`` defaults to 0.9 of the
+scheme's limit) and, in a run, made to divide the sampling interval so that samples fall on
+steps; if the wave speed grows during the run, the chunk that would break the limit is redone
+with a smaller step. A fixed ``dt`` is checked at every step; a violation raises
+:class:`~cosim.errors.NumericalError` naming the vessel, the time and the admissible ``dt``.
+The limits are 1 for the first-order scheme (paper, `ch:FEM_1D_vessel`) and 1/2 for the
+second-order one (positivity of the MUSCL reconstruction, Audusse et al. 2004).
 """
 
 from __future__ import annotations
@@ -24,17 +24,17 @@ import numpy as np
 
 from cosim.boundary_conditions import EndCondition, Periodic
 from cosim.errors import InputError, NumericalError
+from cosim.network import END, START, Network
 from cosim.numerics import codes
-from cosim.numerics.ends import end_state
 from cosim.numerics.kinetic import SCRATCH_ROWS, max_wave_speed
-from cosim.numerics.stepper import advance
+from cosim.numerics.stepper import advance, sample_probes, vessel_ends
 from cosim.physics.blood import Blood
-from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral, pressure
+from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral
 from cosim.vessel import Vessel
 
 CFL_LIMIT = {1: 1.0, 2: 0.5}
 LIMITERS = {"minmod": codes.LIMITER_MINMOD, "mc": codes.LIMITER_MC}
-_END_NAMES = ("inlet (x = 0)", "outlet (x = L)")
+_SIDE_NAMES = ("start (x = 0)", "end (x = L)")
 
 
 @dataclass
@@ -43,72 +43,122 @@ class Snapshot:
     Q: np.ndarray
     end_state: np.ndarray
     diag: np.ndarray
+    vol: np.ndarray
     n: int
 
 
-class VesselSolver:
-    """Steps one vessel with the kinetic scheme of order 1 (the paper's) or 2.
+class NetworkSolver:
+    """Steps a vessel network with the kinetic scheme of order 1 (the paper's) or 2.
 
-    Parameters: the vessel, the blood, the conditions at ``x = 0`` (``left``) and ``x = L``
-    (``right``); ``order`` 1 or 2; ``limiter`` ``"minmod"`` or ``"mc"`` (order 2); ``dt`` [s]
-    or None for a CFL-chosen step; ``cfl`` the target Courant number of the chosen step;
-    ``t0`` [s]; the initial state as a pressure [Pa] (default: each cell's ``P0``, i.e.
-    ``A = A0``) and a flow [m^3/s].
+    Parameters: the network and the blood; ``order`` 1 or 2; ``limiter`` ``"minmod"`` or
+    ``"mc"`` (order 2); ``dt`` [s] or None for a CFL-chosen step; ``cfl`` the target Courant
+    number of a chosen step; ``t0`` [s]; the initial state as pressures [Pa] and flows [m^3/s]:
+    a number for all cells, an array over the packed cells, or a dict of per-vessel values
+    (default: each cell's ``P0``, i.e. ``A = A0``, and no flow). ``friction`` overrides the
+    blood's friction coefficient per vessel (openBF's per-vessel ``gamma_profile``).
     """
 
-    def __init__(self, vessel: Vessel, blood: Blood, left: EndCondition, right: EndCondition, *,
-                 order: int = 2, limiter: str = "minmod", dt: float | None = None,
-                 cfl: float | None = None, t0: float = 0.0,
-                 initial_pressure: float | np.ndarray | None = None,
-                 initial_flow: float | np.ndarray = 0.0):
+    def __init__(self, network: Network, blood: Blood, *, order: int = 2,
+                 limiter: str = "minmod", dt: float | None = None, cfl: float | None = None,
+                 t0: float = 0.0, initial_pressure=None, initial_flow=0.0,
+                 friction: dict | None = None):
         if order not in CFL_LIMIT:
             raise InputError("unknown scheme order", key="order", value=order, allowed="1 or 2")
         if limiter not in LIMITERS:
             raise InputError("unknown limiter", key="limiter", value=limiter,
                              allowed=", ".join(LIMITERS))
-        periodic = isinstance(left, Periodic) or isinstance(right, Periodic)
-        if periodic and not (isinstance(left, Periodic) and isinstance(right, Periodic)):
-            raise InputError("a periodic vessel needs Periodic() at both ends", key="boundary")
-        if periodic and vessel.inclination != 0.0:
-            raise InputError("a periodic vessel must be horizontal", key="inclination",
-                             value=vessel.inclination)
-        self.vessel, self.blood, self.left, self.right = vessel, blood, left, right
-        self.order, self.limiter, self.periodic = order, limiter, periodic
+        self.network, self.blood = network, blood
+        self.order, self.limiter = order, limiter
         self.cfl_limit = CFL_LIMIT[order]
         self.cfl = 0.9 * self.cfl_limit if cfl is None else float(cfl)
         if not (0 < self.cfl <= self.cfl_limit):
             raise InputError("CFL number out of range", key="cfl", value=cfl,
                              allowed=f"0 < cfl <= {self.cfl_limit} for order {order}")
-        law = vessel.law
-        self._law = (law.code, law.A0, law.k, law.P0)
-        self._faces = _face_laws(law, periodic)
-        gsin = vessel.g_sin
-        if gsin != 0.0:  # hydrostatic reconstruction at every face (see cosim.numerics.kinetic)
-            self._faces[3][1:vessel.n_cells] = True
-        self.fast = order == 1 and gsin == 0.0 and not self._faces[3].any() and not periodic
-        n = vessel.n_cells
-        P = law.P0 if initial_pressure is None else np.broadcast_to(
-            np.asarray(initial_pressure, float), (n,))
-        self.A = np.array(law.area(P), dtype=float)
-        if np.any(~(self.A > 0)):
-            raise InputError("the initial pressure gives a non-positive area",
-                             source=f"vessel {vessel.name!r}", key="initial_pressure")
-        self.Q = np.array(np.broadcast_to(np.asarray(initial_flow, float), (n,)), dtype=float)
-        self._kinds = np.array([left.kind, right.kind], dtype=np.int64)
-        self._par = np.array([left.parameters(), right.parameters()])
-        self._st = np.array([left.initial_state(), right.initial_state()])
-        for e, side in ((0, -1.0), (1, 1.0)):
-            i = 0 if e == 0 else n - 1
-            u = self.Q[i] / self.A[i]
-            self._st[e, codes.ST_WIN] = u - side * invariant_integral(
-                law.code, self.A[i], law.A0[i], law.k[i], blood.rho)
-        self._S = np.zeros((SCRATCH_ROWS, n + 1))
+        vessels = network.vessels
+        nv = len(vessels)
+        self.names = [v.name for v in vessels]
+        self.off = np.concatenate(([0], np.cumsum([v.n_cells for v in vessels]))).astype(np.int64)
+        self.law = np.array([v.law.code for v in vessels], dtype=np.int64)
+        self.A0 = np.concatenate([v.law.A0 for v in vessels])
+        self.K = np.concatenate([v.law.k for v in vessels])
+        self.P0 = np.concatenate([v.law.P0 for v in vessels])
+        self.gsin = np.array([v.g_sin for v in vessels])
+        self.dx = np.array([v.dx for v in vessels])
+        friction = friction or {}
+        self.kf = np.array([friction.get(v.name, blood.K_f) for v in vessels], dtype=float)
+        # ends: e = 2 v + (0 at x = 0, 1 at x = L)
+        self.end_kind = np.full(2 * nv, codes.END_JUNCTION, dtype=np.int64)
+        self.end_par = np.zeros((2 * nv, 4))
+        self.end_st = np.zeros((2 * nv, 4))
+        self.conditions: dict[int, EndCondition] = {}
+        for (i, side), cond in network.conditions.items():
+            e = 2 * i + side
+            self.conditions[e] = cond
+            self.end_kind[e] = cond.kind
+            self.end_par[e] = cond.parameters()
+            self.end_st[e] = cond.initial_state()
+        self.periodic = np.zeros(nv, dtype=np.bool_)
+        for i, v in enumerate(vessels):
+            kinds = {self.end_kind[2 * i], self.end_kind[2 * i + 1]}
+            if codes.END_PERIODIC in kinds:
+                if kinds != {codes.END_PERIODIC}:
+                    raise InputError("a periodic vessel needs Periodic() at both ends",
+                                     source=f"vessel {v.name!r}", key="boundary")
+                if v.inclination != 0.0:
+                    raise InputError("a periodic vessel must be horizontal",
+                                     source=f"vessel {v.name!r}", key="inclination")
+                self.periodic[i] = True
+        faces = [_face_laws(v.law, self.periodic[i]) for i, v in enumerate(vessels)]
+        for i, v in enumerate(vessels):
+            if v.g_sin != 0.0:  # hydrostatic reconstruction at every face (cosim.numerics.kinetic)
+                faces[i][3][1:v.n_cells] = True
+        self.fA0, self.fK, self.fP0 = (np.concatenate([f[k] for f in faces]) for k in range(3))
+        self.fgen = np.concatenate([f[3] for f in faces])
+        self.fast = np.array([order == 1 and v.g_sin == 0.0 and not f[3].any()
+                              and not self.periodic[i]
+                              for i, (v, f) in enumerate(zip(vessels, faces))], dtype=np.bool_)
+        jptr, jend = [0], []
+        for j in network.junctions:
+            jend.extend(2 * i + side for i, side in j.ends)
+            jptr.append(len(jend))
+        self.jptr = np.array(jptr, dtype=np.int64)
+        self.jend = np.array(jend, dtype=np.int64)
+        dmax = max([len(j.ends) for j in network.junctions], default=1)
+        self._J = np.zeros((9, dmax))
+        self._Jlaw = np.zeros(dmax, dtype=np.int64)
+        self._Jwork = np.zeros((dmax, 4))
+        # state
+        nc = int(self.off[-1])
+        P = self.P0.copy() if initial_pressure is None else self._per_cell(initial_pressure, "initial_pressure")
+        self.A = np.empty(nc)
+        for i, v in enumerate(vessels):
+            sl = self.cells(i)
+            self.A[sl] = v.law.area(P[sl])
+            if np.any(~(self.A[sl] > 0)):
+                raise InputError("the initial pressure gives a non-positive area",
+                                 source=f"vessel {v.name!r}", key="initial_pressure")
+        self.Q = self._per_cell(initial_flow, "initial_flow")
+        rho = blood.rho
+        for e in range(2 * nv):
+            i, side = divmod(e, 2)
+            c = self.off[i] if side == 0 else self.off[i + 1] - 1
+            s = -1.0 if side == 0 else 1.0
+            u = self.Q[c] / self.A[c]
+            I = invariant_integral(self.law[i], self.A[c], self.A0[c], self.K[c], rho)
+            self.end_st[e, codes.ST_WIN] = u - s * I
+            self.end_st[e, codes.ST_WOUT] = u + s * I
+        self._S = np.zeros((SCRATCH_ROWS, nc + nv))
+        self._dA, self._dQ, self._A1, self._Q1 = (np.zeros(nc) for _ in range(4))
+        self.endA, self.endU, self._eA, self._eU, self._qsum = (np.zeros(2 * nv) for _ in range(5))
+        self.vol = np.zeros(2 * nv)
         self.diag = np.zeros(codes.DIAG_SIZE)
+        self._diag_scratch = np.zeros(codes.DIAG_SIZE)
+        self._series = np.zeros((2 * nv, 1))
+        self._timed = [e for e, c in self.conditions.items() if c.kind in codes.TIME_DEPENDENT]
         self.steps_total = 0
         self.dt_changes = 0
         self.t_start = float(t0)
         self.n = 0
-        self._series = np.zeros((2, 1))
         self.fixed_dt = dt is not None
         if self.fixed_dt:
             if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
@@ -119,20 +169,42 @@ class VesselSolver:
         else:
             self.dt = self.stable_dt()
 
+    def _per_cell(self, value, key) -> np.ndarray:
+        nc = int(self.off[-1])
+        if isinstance(value, dict):
+            out = self.P0.copy() if key == "initial_pressure" else np.zeros(nc)
+            for name, val in value.items():
+                out[self.cells(self.network.index(name))] = val
+            return out
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim == 0 or arr.size == nc:
+            return np.array(np.broadcast_to(arr, (nc,)), dtype=float)
+        raise InputError(f"{key} has {arr.size} values for {nc} cells", key=key)
+
+    def cells(self, vessel: int | str) -> slice:
+        """The slice of a vessel's cells in the packed arrays."""
+        i = self.network.index(vessel) if isinstance(vessel, str) else vessel
+        return slice(int(self.off[i]), int(self.off[i + 1]))
+
     # -- time ------------------------------------------------------------------------------
     @property
     def t(self) -> float:
         """Current time [s] = t_start + n dt."""
         return self.t_start + self.n * self.dt
 
-    def wave_speed(self) -> float:
-        """max(|u| + sqrt(3) gamma) over the cells [m/s]."""
-        code, A0, K, _ = self._law
-        return float(max_wave_speed(self.A, self.Q, code, A0, K, self.blood.rho))
+    def wave_rates(self) -> np.ndarray:
+        """max(|u| + sqrt(3) gamma) / dx per vessel [1/s]."""
+        rho = self.blood.rho
+        out = np.empty(len(self.names))
+        for i in range(len(self.names)):
+            sl = self.cells(i)
+            out[i] = max_wave_speed(self.A[sl], self.Q[sl], self.law[i], self.A0[sl],
+                                    self.K[sl], rho) / self.dx[i]
+        return out
 
     def stable_dt(self) -> float:
         """The largest step with Courant number ``cfl`` in the current state [s]."""
-        return self.cfl * self.vessel.dx / self.wave_speed()
+        return self.cfl / self.wave_rates().max()
 
     def set_dt(self, dt: float, *, counted: bool = True):
         """Change the step; time continues from the current ``t``."""
@@ -142,148 +214,176 @@ class VesselSolver:
         self.dt_changes += counted
 
     def _check_fixed_dt(self):
-        adm = self.cfl_limit * self.vessel.dx / self.wave_speed()
+        rates = self.wave_rates()
+        i = int(rates.argmax())
+        adm = self.cfl_limit / rates[i]
         if self.dt > adm:
             raise NumericalError(
-                f"dt = {self.dt:.6g} s violates the CFL condition", vessel=self.vessel.name,
+                f"dt = {self.dt:.6g} s violates the CFL condition", vessel=self.names[i],
                 time=self.t, hint=f"the admissible dt is <= {adm:.6g} s (Courant limit "
-                f"{self.cfl_limit} of the order-{self.order} scheme, dx = {self.vessel.dx:.6g} m)")
+                f"{self.cfl_limit} of the order-{self.order} scheme, dx = {self.dx[i]:.6g} m)")
 
     # -- stepping --------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
-        return Snapshot(self.A.copy(), self.Q.copy(), self._st.copy(), self.diag.copy(), self.n)
+        return Snapshot(self.A.copy(), self.Q.copy(), self.end_st.copy(), self.diag.copy(),
+                        self.vol.copy(), self.n)
 
     def restore(self, s: Snapshot):
-        self.A[:], self.Q[:], self._st[:], self.diag[:] = s.A, s.Q, s.end_state, s.diag
+        self.A[:], self.Q[:], self.end_st[:], self.diag[:], self.vol[:] = (
+            s.A, s.Q, s.end_state, s.diag, s.vol)
         self.n = s.n
 
     def _fill_series(self, m: int):
         if self._series.shape[1] < m + 1:
-            self._series = np.zeros((2, m + 1))
-        times = self.t_start + (self.n + np.arange(m + 1)) * self.dt
-        for e, cond in enumerate((self.left, self.right)):
-            if cond.kind in codes.TIME_DEPENDENT:
-                self._series[e, :m + 1] = cond.waveform(times)
+            self._series = np.zeros((self._series.shape[0], m + 1))
+        if self._timed:
+            times = self.t_start + (self.n + np.arange(m + 1)) * self.dt
+            for e in self._timed:
+                self._series[e, :m + 1] = self.conditions[e].waveform(times)
+
+    def _args(self):
+        return (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0,
+                self.fgen, self.fast, self.periodic, self.blood.rho, self.kf, self.gsin, self.dx)
 
     def advance(self, m: int):
         """Advance by m steps. Raises NumericalError on failure (state: last good step)."""
         if m <= 0:
             return
         self._fill_series(m)
-        code, A0, K, P0 = self._law
-        fA0, fK, fP0, fgen = self._faces
-        v = self.vessel
-        status, k, where, value = advance(
-            self.A, self.Q, code, A0, K, P0, fA0, fK, fP0, fgen, self.fast, self.blood.rho,
-            self.blood.K_f, v.g_sin, v.dx, self.dt, m, self.order, LIMITERS[self.limiter],
-            self.periodic, self.cfl_limit, self._kinds, self._par, self._st, self._series,
-            self._S, self.diag)
+        status, k, v, where, value = advance(
+            self.A, self.Q, *self._args(), self.dt, m, self.order, LIMITERS[self.limiter],
+            self.cfl_limit, self.end_kind, self.end_par, self.end_st, self._series, self.jptr,
+            self.jend, self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU,
+            self._eA, self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag)
         self.n += k
         self.steps_total += k
         if status != codes.OK:
-            self._raise(status, where, value)
+            self._raise(status, v, where, value)
 
-    def _raise(self, status, where, value):
-        v = self.vessel
+    def _raise(self, status, v, where, value):
         t_fail = self.t + self.dt
         if status == codes.FAIL_CFL:
-            adm = self.cfl_limit * v.dx / value
+            rates = self.wave_rates()
+            i = int(rates.argmax())
+            adm = self.cfl_limit / value
             raise _CflViolation(
-                f"dt = {self.dt:.6g} s violates the CFL condition (max |u| + sqrt3 gamma = "
-                f"{value:.4g} m/s)", vessel=v.name, time=self.t,
+                f"dt = {self.dt:.6g} s violates the CFL condition (max (|u| + sqrt3 gamma)/dx = "
+                f"{value:.4g} 1/s)", vessel=self.names[i], time=self.t,
                 hint=f"the admissible dt is <= {adm:.6g} s", admissible=adm)
+        name = self.names[v]
+        vessel = self.network.vessels[v]
         if status in (codes.FAIL_AREA, codes.FAIL_EDGE):
             i = max(where, 0)
-            A, A0 = self.A[i], v.law.A0[i]
+            c = int(self.off[v]) + i
+            A, A0 = self.A[c], self.A0[c]
             if status == codes.FAIL_EDGE:
                 what = "non-positive reconstructed area"
-            elif not np.isfinite(A) or not np.isfinite(self.Q[i]):
+            elif not np.isfinite(A) or not np.isfinite(self.Q[c]):
                 what = "non-finite area or flow (NaN)"
             elif A <= 0:
                 what = "negative area"
-            elif v.law.code == VEIN and A <= VEIN_EPS * A0:
+            elif self.law[v] == VEIN and A <= VEIN_EPS * A0:
                 what = f"vein collapsed below {VEIN_EPS:g} A0 (outside the range of its tube law)"
-            elif v.law.code == VEIN:
+            elif self.law[v] == VEIN:
                 what = "vein distended beyond the range of its tube law (A > 4 A0)"
             else:
                 what = "non-positive or non-finite area"
-            hint = f"A = {A:.4g} m^2, A0 = {A0:.4g} m^2 in the last good state"
-            raise NumericalError(what, vessel=v.name, time=t_fail, position=float(v.x[i]),
-                                 hint=hint)
+            raise NumericalError(what, vessel=name, time=t_fail, position=float(vessel.x[i]),
+                                 hint=f"A = {A:.4g} m^2, A0 = {A0:.4g} m^2 in the last good state")
         if status == codes.FAIL_NEWTON:
-            cond = (self.left, self.right)[where]
+            cond = self.conditions[2 * v + where]
             raise NumericalError(
-                f"Newton's method did not converge at the {_END_NAMES[where]} "
-                f"({cond.describe()})", vessel=v.name, time=t_fail,
-                position=0.0 if where == 0 else v.length)
-        raise NumericalError(f"stepper failed with status {status}", vessel=v.name, time=t_fail)
+                f"Newton's method did not converge at the {self._end_name(v, where)} "
+                f"({cond.describe()})", vessel=name, time=t_fail,
+                position=0.0 if where == 0 else vessel.length)
+        if status == codes.FAIL_JUNCTION:
+            j = self.network.junctions[where]
+            members = ", ".join(self.names[i] for i, _ in j.ends)
+            raise NumericalError(f"Newton's method did not converge at junction {j.name!r} "
+                                 f"(vessels {members})", vessel=name, time=t_fail)
+        raise NumericalError(f"stepper failed with status {status}", vessel=name, time=t_fail)
+
+    def _end_name(self, v, side):
+        if len(self.names) == 1:
+            return ("inlet (x = 0)", "outlet (x = L)")[side]
+        return _SIDE_NAMES[side]
 
     def advance_chunk(self, m: int):
         """Advance m steps; with an automatic dt, redo the chunk with a smaller step when the
-        CFL limit would be broken. Returns the number of steps taken at the final dt."""
+        CFL limit would be broken."""
         while True:
             snap = self.snapshot()
             try:
                 self.advance(m)
-                return m
+                return
             except _CflViolation as err:
                 if self.fixed_dt:
-                    raise NumericalError(str(err).split(" in vessel")[0], vessel=self.vessel.name,
-                                         time=err.time, hint=err.hint) from None
+                    raise NumericalError(err.what, vessel=err.vessel, time=err.time,
+                                         hint=err.hint) from None
                 self.restore(snap)
                 span = m * self.dt
                 m = math.ceil(span / (self.cfl * err.admissible / self.cfl_limit))
                 self.set_dt(span / m)
 
     # -- observation -----------------------------------------------------------------------
-    def end_states(self):
-        """(A, u) at x = 0 and x = L in the current state, from the end conditions."""
-        code, A0, K, P0 = self._law
-        n = self.vessel.n_cells
-        out = []
-        if self.periodic:
-            a = 0.5 * (self.A[0] + self.A[-1])
-            u = 0.5 * (self.Q[0] / self.A[0] + self.Q[-1] / self.A[-1])
-            return [(a, u), (a, u)]
-        for e, (cond, side, i) in enumerate(((self.left, -1.0, 0), (self.right, 1.0, n - 1))):
-            value = float(cond.waveform(np.array([self.t]))[0]) if cond.kind in codes.TIME_DEPENDENT else 0.0
-            a, u, _, ok = end_state(cond.kind, side, self.A[i], self.Q[i] / self.A[i], code,
-                                    A0[i], K[i], P0[i], self.blood.rho, self._par[e],
-                                    self._st[e], value, 0.0)
-            if not ok:
-                raise NumericalError(f"Newton's method did not converge at the {_END_NAMES[e]}",
-                                     vessel=self.vessel.name, time=self.t)
-            out.append((a, u))
+    def refresh_end_states(self):
+        """Compute the end states (A*, u*) of every vessel end in the current state."""
+        values = np.zeros(2 * len(self.names))
+        for e in self._timed:
+            values[e] = float(self.conditions[e].waveform(np.array([self.t]))[0])
+        st, v, where, _ = vessel_ends(
+            self.A, self.Q, self.off, self.law, self.A0, self.K, self.P0, self.fast,
+            self.periodic, self.blood.rho, self.gsin, self.dx, self.order,
+            LIMITERS[self.limiter], self.end_kind, self.end_par, self.end_st, values, 0.0,
+            self.jptr, self.jend, self._S, self.endA, self.endU, self._eA, self._eU, self._J,
+            self._Jlaw, self._Jwork, self._diag_scratch)
+        if st != codes.OK:
+            self._raise(st, v, where, 0.0)
+        for i in np.flatnonzero(self.periodic):
+            a = 0.5 * (self.A[self.off[i]] + self.A[self.off[i + 1] - 1])
+            q = 0.5 * (self.Q[self.off[i]] + self.Q[self.off[i + 1] - 1])
+            self.endA[2 * i:2 * i + 2] = a
+            self.endU[2 * i:2 * i + 2] = q / a
+
+    def probe_plan(self, vessel_index: np.ndarray, x: np.ndarray):
+        """Interpolation plan for probes at (vessel, x [m]): linear between the ends and the
+        cell centres. Use with :meth:`sample`."""
+        vessel_index = np.asarray(vessel_index, dtype=np.int64)
+        x = np.asarray(x, dtype=float)
+        lo, hi, w = (np.zeros(len(x), dtype=np.int64), np.zeros(len(x), dtype=np.int64),
+                     np.zeros(len(x)))
+        for k, (i, xk) in enumerate(zip(vessel_index, x)):
+            v = self.network.vessels[i]
+            nodes = np.concatenate(([0.0], v.x, [v.length]))
+            j = int(np.clip(np.searchsorted(nodes, xk, side="right") - 1, 0, len(nodes) - 2))
+            lo[k], hi[k] = j, j + 1
+            w[k] = (xk - nodes[j]) / (nodes[j + 1] - nodes[j])
+        return vessel_index, lo, hi, w
+
+    def sample(self, plan) -> np.ndarray:
+        """(4, probes) array of A, Q, u, P [SI] at the probes of a :meth:`probe_plan`."""
+        self.refresh_end_states()
+        out = np.empty((4, len(plan[0])))
+        sample_probes(self.A, self.Q, self.off, self.law, self.A0, self.K, self.P0, self.endA,
+                      self.endU, *plan, out)
         return out
 
-    def sample(self, x: np.ndarray):
-        """A, Q, u, P [SI] at positions x [m] (linear between cell centres and the ends)."""
-        v = self.vessel
-        code, A0, K, P0 = self._law
-        (al, ul), (ar, ur) = self.end_states()
-        xs = np.concatenate(([0.0], v.x, [v.length]))
-        A = np.concatenate(([al], self.A, [ar]))
-        Q = np.concatenate(([al * ul], self.Q, [ar * ur]))
-        P = np.concatenate(([pressure(code, al, A0[0], K[0], P0[0])],
-                            _pressures(code, self.A, A0, K, P0),
-                            [pressure(code, ar, A0[-1], K[-1], P0[-1])]))
-        u = Q / A
-        x = np.asarray(x, dtype=float)
-        return (np.interp(x, xs, A), np.interp(x, xs, Q), np.interp(x, xs, u), np.interp(x, xs, P))
-
-    def pressures(self) -> np.ndarray:
-        code, A0, K, P0 = self._law
-        return _pressures(code, self.A, A0, K, P0)
-
     def volume(self) -> float:
-        """Blood volume in the vessel [m^3]."""
-        return float(self.A.sum() * self.vessel.dx)
+        """Blood volume in all vessels [m^3]."""
+        return float(sum(self.A[self.cells(i)].sum() * self.dx[i] for i in range(len(self.names))))
 
-    @property
-    def capacitor_pressures(self):
-        """P_C [Pa] of RCR ends (None for other kinds), at x = 0 and x = L."""
-        return [float(self._st[e, codes.ST_PC]) if k == codes.END_RCR else None
-                for e, k in enumerate(self._kinds)]
+    def boundary_volume_in(self) -> float:
+        """Net volume that entered the network through its free ends [m^3]."""
+        total = 0.0
+        for e in self.conditions:
+            if self.end_kind[e] != codes.END_PERIODIC:
+                total += self.vol[e] if e % 2 == 0 else -self.vol[e]
+        return float(total)
+
+    def capacitor_pressure(self, vessel: int | str, side: int) -> float | None:
+        i = self.network.index(vessel) if isinstance(vessel, str) else vessel
+        e = 2 * i + side
+        return float(self.end_st[e, codes.ST_PC]) if self.end_kind[e] == codes.END_RCR else None
 
     def counters(self) -> dict:
         return {
@@ -291,24 +391,58 @@ class VesselSolver:
             "dt": self.dt,
             "dt_changes": int(self.dt_changes),
             "max_courant": float(self.diag[codes.DIAG_COURANT]),
-            "newton_iterations": int(self.diag[codes.DIAG_NEWTON]),
-            "newton_max_iterations": int(self.diag[codes.DIAG_NEWTON_MAX]),
-            "volume_in_at_x0_m3": float(self.diag[codes.DIAG_VOL_LEFT]),
-            "volume_out_at_L_m3": float(self.diag[codes.DIAG_VOL_RIGHT]),
+            "newton_iterations_ends": int(self.diag[codes.DIAG_NEWTON]),
+            "newton_max_iterations_end": int(self.diag[codes.DIAG_NEWTON_MAX]),
+            "newton_iterations_junctions": int(self.diag[codes.DIAG_JUNCTION]),
+            "net_volume_in_m3": self.boundary_volume_in(),
         }
+
+
+class VesselSolver(NetworkSolver):
+    """One vessel with a condition at each end (``left`` at x = 0, ``right`` at x = L)."""
+
+    def __init__(self, vessel: Vessel, blood: Blood, left: EndCondition, right: EndCondition,
+                 **kwargs):
+        if isinstance(left, Periodic) != isinstance(right, Periodic):
+            raise InputError("a periodic vessel needs Periodic() at both ends", key="boundary")
+        super().__init__(Network.single(vessel, left, right), blood, **kwargs)
+        self.vessel, self.left, self.right = vessel, left, right
+
+    def end_states(self):
+        """(A, u) at x = 0 and x = L in the current state."""
+        self.refresh_end_states()
+        return [(self.endA[0], self.endU[0]), (self.endA[1], self.endU[1])]
+
+    def sample_at(self, x):
+        """A, Q, u, P at positions x [m] of the vessel."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        return tuple(self.sample(self.probe_plan(np.zeros(len(x), dtype=int), x)))
+
+    def pressures(self) -> np.ndarray:
+        return _pressures(self.vessel.law, self.A)
+
+    @property
+    def capacitor_pressures(self):
+        return [self.capacitor_pressure(0, START), self.capacitor_pressure(0, END)]
+
+    def counters(self) -> dict:
+        c = super().counters()
+        c["volume_in_at_x0_m3"] = float(self.vol[0])
+        c["volume_out_at_L_m3"] = float(self.vol[1])
+        return c
 
 
 class _CflViolation(NumericalError):
     def __init__(self, what, *, vessel, time, hint, admissible):
         super().__init__(what, vessel=vessel, time=time, hint=hint)
-        self.hint, self.admissible = hint, admissible
+        self.what, self.hint, self.admissible = what, hint, admissible
 
 
-def _pressures(code, A, A0, K, P0):
-    if code == 0:
-        return P0 + K * (np.sqrt(A) - np.sqrt(A0))
-    a = A / A0
-    return P0 + K * (a**10 - a**-1.5)
+def _pressures(law, A):
+    if law.code == VEIN:
+        a = A / law.A0
+        return law.P0 + law.k * (a**10 - a**-1.5)
+    return law.P0 + law.k * (np.sqrt(A) - np.sqrt(law.A0))
 
 
 def _face_laws(law, periodic: bool):
@@ -323,7 +457,7 @@ def _face_laws(law, periodic: bool):
     right = np.arange(n + 1)
     left[0] = n - 1
     right[n] = 0
-    idx = np.arange(0 if periodic else 1, n if periodic else n)
+    idx = np.arange(0 if periodic else 1, n)
     L, R = left[idx], right[idx]
     fA0[idx] = np.minimum(law.A0[L], law.A0[R])
     fK[idx] = np.maximum(law.k[L], law.k[R])

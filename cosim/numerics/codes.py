@@ -13,6 +13,8 @@ END_NONREFLECTING = 5   # incoming characteristic held at its initial value
 END_RESISTANCE = 6      # terminal resistance: p = P_out + R q
 END_RCR = 7             # three-element Windkessel: p = P_C + R_p q, C dP_C/dt = q - (P_C - P_out)/R_d
 END_PERIODIC = 8        # the two ends of the vessel are joined (verification only)
+END_JUNCTION = 9        # the end meets other vessels at a node (cosim.numerics.junctions)
+END_REFLECTION = 10     # incoming characteristic = initial value - R_t (outgoing - initial)
 
 TIME_DEPENDENT = (END_FLOW, END_PRESSURE, END_AREA, END_VELOCITY)
 
@@ -21,8 +23,10 @@ PAR_R = 0          # RESISTANCE: R [Pa s/m^3];  RCR: R_p
 PAR_RD = 1         # RCR: R_d [Pa s/m^3]
 PAR_C = 2          # RCR: C [m^3/Pa]
 PAR_POUT = 3       # RESISTANCE, RCR: P_out [Pa]
+PAR_RT = 0         # REFLECTION: reflection coefficient R_t [-]
 ST_PC = 0          # RCR: capacitor pressure P_C [Pa]
-ST_WIN = 1         # NONREFLECTING: the incoming invariant held fixed [m/s]
+ST_WIN = 1         # NONREFLECTING, REFLECTION: the initial incoming invariant [m/s]
+ST_WOUT = 2        # REFLECTION: the initial outgoing invariant [m/s]
 
 # Limiters of the second-order reconstruction.
 LIMITER_MINMOD = 0
@@ -34,11 +38,11 @@ FAIL_CFL = 1
 FAIL_AREA = 2      # negative, NaN or out-of-range area, or NaN flow, in a cell
 FAIL_NEWTON = 3    # a vessel-end solve did not converge
 FAIL_EDGE = 4      # a reconstructed edge area is not positive
+FAIL_JUNCTION = 5  # a junction solve did not converge
 
 # Rows of the diagnostics array.
 DIAG_COURANT = 0     # largest Courant number dt max(|u| + sqrt3 gamma) / dx seen
 DIAG_NEWTON = 1      # Newton iterations, all vessel ends
 DIAG_NEWTON_MAX = 2  # most Newton iterations of one solve
-DIAG_VOL_LEFT = 3    # volume that entered through x = 0 [m^3] (integral of Q at the face)
-DIAG_VOL_RIGHT = 4   # volume that left through x = L [m^3]
-DIAG_SIZE = 5
+DIAG_JUNCTION = 3    # Newton iterations, all junctions
+DIAG_SIZE = 4

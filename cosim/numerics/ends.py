@@ -14,6 +14,8 @@ together with one of (``q = side A* u*`` is the flow *into* a terminal, ``Q* = A
 * AREA:           ``A* = A(t)``
 * VELOCITY:       ``u* = u(t)``                 (``u = 0``: a closed end)
 * NONREFLECTING:  ``u* - side I(A*) = W_in``   (the incoming invariant keeps its initial value)
+* REFLECTION:     ``u* - side I(A*) = W_in - R_t (W - W_out)`` (openBF's ``Rt`` outlet; ``W_in``,
+  ``W_out``: the initial incoming and outgoing invariants; ``R_t = 0`` is NONREFLECTING)
 * RESISTANCE:     ``p(A*) = P_out + R q``       (`eq:bound_FEM`, with the tube law of ERRATA item 1)
 * RCR:            ``p(A*) = P_C(tau; q) + R_p q`` (`eq:alg_RA_solve_Av`), where
   ``P_C(tau; q) = P_out + q R_d + (P_C^n - P_out - q R_d) exp(-tau / (R_d C))`` is the exact
@@ -33,8 +35,8 @@ import math
 from numba import njit
 
 from cosim.numerics.codes import (
-    END_AREA, END_FLOW, END_NONREFLECTING, END_PRESSURE, END_RCR, END_RESISTANCE, END_VELOCITY,
-    PAR_C, PAR_POUT, PAR_R, PAR_RD, ST_PC, ST_WIN,
+    END_AREA, END_FLOW, END_NONREFLECTING, END_PRESSURE, END_RCR, END_REFLECTION, END_RESISTANCE,
+    END_VELOCITY, PAR_C, PAR_POUT, PAR_R, PAR_RD, PAR_RT, ST_PC, ST_WIN, ST_WOUT,
 )
 from cosim.physics.tube_laws import area_in_range, dp_dA, invariant_integral, pressure, wave_speed2
 
@@ -73,6 +75,9 @@ def _residual(kind, side, A, W, law, A0, K, P0, rho, par, st, value, tau):
         return u - value, -side * c / A
     if kind == END_NONREFLECTING:
         return W - 2.0 * side * I - st[ST_WIN], -2.0 * side * c / A
+    if kind == END_REFLECTION:
+        return (W - 2.0 * side * I - st[ST_WIN] + par[PAR_RT] * (W - st[ST_WOUT]),
+                -2.0 * side * c / A)
     # pressure-type ends
     q = side * A * u
     pt, dpt = terminal_pressure(kind, par, st, q, tau, value)

@@ -1,4 +1,4 @@
-"""Time stepping of one vessel with its two end conditions, compiled: the hot loop.
+"""Time stepping of a vessel network, compiled: the hot loop.
 
 A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 
@@ -6,137 +6,246 @@ A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 * order 2: Heun / SSP-RK2, ``U' = U^n + dt L(U^n, t_n)``,
   ``U^{n+1} = (U^n + U' + dt L(U', t_{n+1})) / 2``.
 
-``L`` evaluates the end states (:mod:`cosim.numerics.ends`) and the face fluxes
-(:mod:`cosim.numerics.kinetic`). Time-dependent end data are passed as the values at the step
-times of the chunk (``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python code runs
-inside the loop. The loop stops at the first failure and returns its status with the step and
-place; the state arrays then hold the last good state (nothing half-updated).
+``L`` is evaluated in the two phases of openBF's step, over a packed layout of all vessels
+(cells of vessel v at ``off[v]:off[v+1]``, its faces at ``off[v]+v : off[v+1]+v+1``):
 
-The CFL condition ``dt max(|u| + sqrt(3) gamma) <= C dx`` is checked at every step before the
-update, with the limit ``C = cfl_limit``.
+1. every vessel's edge states (:func:`cosim.numerics.kinetic.edges`);
+2. every vessel end from the previous phase alone: end conditions
+   (:mod:`cosim.numerics.ends`) and junctions (:mod:`cosim.numerics.junctions`);
+3. every vessel's face fluxes and right-hand side, independently.
+
+Time-dependent end data are passed as values at the step times of the chunk
+(``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. The loop
+stops at the first failure and returns its status and place; the state then holds the last good
+step. The CFL condition ``dt max(|u| + sqrt(3) gamma)/dx <= cfl_limit`` is checked at every step
+before the update.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from cosim.numerics.codes import (
-    DIAG_COURANT, DIAG_NEWTON, DIAG_NEWTON_MAX, DIAG_VOL_LEFT, DIAG_VOL_RIGHT, FAIL_AREA,
-    FAIL_CFL, FAIL_NEWTON, OK,
+    DIAG_COURANT, DIAG_JUNCTION, DIAG_NEWTON, DIAG_NEWTON_MAX, END_JUNCTION, END_PERIODIC,
+    FAIL_AREA, FAIL_CFL, FAIL_JUNCTION, FAIL_NEWTON, OK,
 )
 from cosim.numerics.ends import commit_end, end_state
+from cosim.numerics.junctions import solve_junction
 from cosim.numerics.kinetic import (
-    S_A1, S_AL, S_AR, S_DA, S_DQ, S_FA, S_Q1, S_UL, S_UR, assemble, boundary_face_flux, edges,
-    interior_fluxes, pressure_integral, rhs_first_order_uniform,
+    S_AL, S_AR, S_FA, S_UL, S_UR, assemble, boundary_face_flux, edges, interior_fluxes,
+    pressure_integral, rhs_first_order_uniform,
 )
+from cosim.physics.tube_laws import pressure
 
 
 @njit(cache=True)
-def _end(side_index, a_e, u_e, law, A0, K, P0, rho, end_kind, end_par, end_st, value, tau, diag):
-    side = -1.0 if side_index == 0 else 1.0
-    a, u, it, ok = end_state(end_kind[side_index], side, a_e, u_e, law, A0, K, P0, rho,
-                             end_par[side_index], end_st[side_index], value, tau)
-    diag[DIAG_NEWTON] += it
-    if it > diag[DIAG_NEWTON_MAX]:
-        diag[DIAG_NEWTON_MAX] = it
-    return a, u, ok
+def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order, limiter,
+                end_kind, end_par, end_st, values, tau, jptr, jend, S, endA, endU, eA, eU, J,
+                Jlaw, Jwork, diag):
+    """Phases 1 and 2: edge states of every vessel, then the state at every vessel end.
+
+    Returns (status, vessel, where, max over vessels of (|u| + sqrt3 gamma)/dx [1/s]) with the
+    rate of the general-path vessels only (fast vessels report theirs in phase 3).
+    """
+    nv = off.shape[0] - 1
+    rate = 0.0
+    # phase 1: edge states
+    for v in range(nv):
+        lo = off[v]
+        hi = off[v + 1]
+        f0 = lo + v
+        if fast[v]:
+            for e, i in ((2 * v, lo), (2 * v + 1, hi - 1)):
+                if not (A[i] > 0.0):
+                    return FAIL_AREA, v, i - lo, rate
+                eA[e] = A[i]
+                eU[e] = Q[i] / A[i]
+            continue
+        Sv = S[:, f0:f0 + hi - lo + 1]
+        st, where, smax = edges(A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho,
+                                gsin[v], dx[v], order, limiter, periodic[v], Sv)
+        if st != OK:
+            return st, v, where, rate
+        if smax / dx[v] > rate:
+            rate = smax / dx[v]
+        n = hi - lo
+        eA[2 * v] = Sv[S_AL, 0]
+        eU[2 * v] = Sv[S_UL, 0]
+        eA[2 * v + 1] = Sv[S_AR, n - 1]
+        eU[2 * v + 1] = Sv[S_UR, n - 1]
+    # phase 2: vessel ends -- end conditions, then junctions
+    for e in range(2 * nv):
+        kind = end_kind[e]
+        if kind == END_JUNCTION or kind == END_PERIODIC:
+            continue
+        v = e // 2
+        i = off[v] if e % 2 == 0 else off[v + 1] - 1
+        side = -1.0 if e % 2 == 0 else 1.0
+        a, u, it, ok = end_state(kind, side, eA[e], eU[e], law[v], A0[i], K[i], P0[i], rho,
+                                 end_par[e], end_st[e], values[e], tau)
+        diag[DIAG_NEWTON] += it
+        if it > diag[DIAG_NEWTON_MAX]:
+            diag[DIAG_NEWTON_MAX] = it
+        if not ok:
+            return FAIL_NEWTON, v, e % 2, rate
+        endA[e] = a
+        endU[e] = u
+    for j in range(jptr.shape[0] - 1):
+        m = 0
+        for p in range(jptr[j], jptr[j + 1]):
+            e = jend[p]
+            v = e // 2
+            i = off[v] if e % 2 == 0 else off[v + 1] - 1
+            J[0, m] = -1.0 if e % 2 == 0 else 1.0
+            Jlaw[m] = law[v]
+            J[1, m] = A0[i]
+            J[2, m] = K[i]
+            J[3, m] = P0[i]
+            J[4, m] = eA[e]
+            J[5, m] = eU[e]
+            m += 1
+        it, ok = solve_junction(m, J[0], Jlaw, J[1], J[2], J[3], J[4], J[5], rho, J[6], J[7],
+                                J[8], Jwork)
+        diag[DIAG_JUNCTION] += it
+        if not ok:
+            return FAIL_JUNCTION, jend[jptr[j]] // 2, j, rate
+        m = 0
+        for p in range(jptr[j], jptr[j + 1]):
+            e = jend[p]
+            endA[e] = J[6, m]
+            endU[e] = J[7, m]
+            m += 1
+    return OK, -1, -1, rate
 
 
 @njit(cache=True)
-def evaluate(A, Q, law, A0, K, P0, fA0, fK, fP0, fgen, fast, rho, kf, gsin, dx, order, limiter,
-             periodic, end_kind, end_par, end_st, v_left, v_right, tau, S, dA, dQ, diag):
-    """L(U): dA/dt and dQ/dt into dA, dQ. Returns (status, where, max CFL speed, Q at x=0, Q at x=L)."""
-    n = A.shape[0]
-    if fast:
-        a0 = A[0]
-        an = A[n - 1]
-        if not (a0 > 0.0 and an > 0.0):
-            return FAIL_AREA, 0 if not (a0 > 0.0) else n - 1, 0.0, 0.0, 0.0
-        al, ul, okl = _end(0, a0, Q[0] / a0, law, A0[0], K[0], P0[0], rho, end_kind, end_par,
-                           end_st, v_left, tau, diag)
-        if not okl:
-            return FAIL_NEWTON, 0, 0.0, 0.0, 0.0
-        ar, ur, okr = _end(1, an, Q[n - 1] / an, law, A0[n - 1], K[n - 1], P0[n - 1], rho,
-                           end_kind, end_par, end_st, v_right, tau, diag)
-        if not okr:
-            return FAIL_NEWTON, 1, 0.0, 0.0, 0.0
-        fal = al * ul
-        far = ar * ur
-        st, where, smax = rhs_first_order_uniform(
-            A, Q, law, A0, K, rho, kf, dx,
-            fal, fal * ul + pressure_integral(law, al, A0[0], K[0], rho),
-            far, far * ur + pressure_integral(law, ar, A0[n - 1], K[n - 1], rho), dA, dQ)
-        return st, where, smax, fal, far
-    st, where, smax = edges(A, Q, law, A0, K, P0, rho, gsin, dx, order, limiter, periodic, S)
+def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx,
+             order, limiter, end_kind, end_par, end_st, values, tau, jptr, jend, S, dA, dQ,
+             endA, endU, eA, eU, J, Jlaw, Jwork, diag):
+    """L(U) for the whole network into dA, dQ; end states into endA, endU.
+
+    Returns (status, vessel, where, max over vessels of (|u| + sqrt3 gamma)/dx [1/s]).
+    ``where`` is a cell (area failures), an end side 0/1 (end Newton) or a junction index.
+    """
+    st, v, where, rate = vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx,
+                                     order, limiter, end_kind, end_par, end_st, values, tau,
+                                     jptr, jend, S, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
     if st != OK:
-        return st, where, smax, 0.0, 0.0
-    interior_fluxes(law, A0, K, fA0, fK, fP0, fgen, rho, periodic, S)
-    if not periodic:
-        al, ul, okl = _end(0, S[S_AL, 0], S[S_UL, 0], law, A0[0], K[0], P0[0], rho, end_kind,
-                           end_par, end_st, v_left, tau, diag)
-        if not okl:
-            return FAIL_NEWTON, 0, smax, 0.0, 0.0
-        ar, ur, okr = _end(1, S[S_AR, n - 1], S[S_UR, n - 1], law, A0[n - 1], K[n - 1], P0[n - 1],
-                           rho, end_kind, end_par, end_st, v_right, tau, diag)
-        if not okr:
-            return FAIL_NEWTON, 1, smax, 0.0, 0.0
-        boundary_face_flux(law, al, ul, A0[0], K[0], rho, 0, S)
-        boundary_face_flux(law, ar, ur, A0[n - 1], K[n - 1], rho, n, S)
-    assemble(Q, kf, dx, S, dA, dQ)
-    return OK, -1, smax, S[S_FA, 0], S[S_FA, n]
+        return st, v, where, rate
+    nv = off.shape[0] - 1
+    # phase 3: fluxes and right-hand sides, vessel by vessel
+    for v in range(nv):
+        lo = off[v]
+        hi = off[v + 1]
+        n = hi - lo
+        f0 = lo + v
+        al = endA[2 * v]
+        ul = endU[2 * v]
+        ar = endA[2 * v + 1]
+        ur = endU[2 * v + 1]
+        if fast[v]:
+            fal = al * ul
+            far = ar * ur
+            st, where, smax = rhs_first_order_uniform(
+                A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf[v], dx[v],
+                fal, fal * ul + pressure_integral(law[v], al, A0[lo], K[lo], rho),
+                far, far * ur + pressure_integral(law[v], ar, A0[hi - 1], K[hi - 1], rho),
+                dA[lo:hi], dQ[lo:hi])
+            if st != OK:
+                return st, v, where, rate
+            if smax / dx[v] > rate:
+                rate = smax / dx[v]
+            continue
+        Sv = S[:, f0:f0 + n + 1]
+        interior_fluxes(law[v], A0[lo:hi], K[lo:hi], fA0[f0:f0 + n + 1], fK[f0:f0 + n + 1],
+                        fP0[f0:f0 + n + 1], fgen[f0:f0 + n + 1], rho, periodic[v], Sv)
+        if not periodic[v]:
+            boundary_face_flux(law[v], al, ul, A0[lo], K[lo], rho, 0, Sv)
+            boundary_face_flux(law[v], ar, ur, A0[hi - 1], K[hi - 1], rho, n, Sv)
+        else:
+            endA[2 * v] = endA[2 * v + 1] = 1.0
+            endU[2 * v] = endU[2 * v + 1] = Sv[S_FA, 0]
+        assemble(Q[lo:hi], kf[v], dx[v], Sv, dA[lo:hi], dQ[lo:hi])
+    return OK, -1, -1, rate
 
 
 @njit(cache=True)
-def advance(A, Q, law, A0, K, P0, fA0, fK, fP0, fgen, fast, rho, kf, gsin, dx, dt, n_steps,
-            order, limiter, periodic, cfl_limit, end_kind, end_par, end_st, series, S, diag):
+def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx, dt,
+            n_steps, order, limiter, cfl_limit, end_kind, end_par, end_st, series, jptr, jend, S,
+            dA, dQ, A1, Q1, endA, endU, eA, eU, qsum, vol, J, Jlaw, Jwork, diag):
     """Advance (A, Q) in place by n_steps steps of size dt.
 
-    Returns (status, step index within the chunk, where, value): ``where`` is the cell (area
-    failures) or the end (0 at x = 0, 1 at x = L; Newton failures); ``value`` is the CFL speed
-    [m/s] for a CFL failure.
+    ``vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x).
+    Returns (status, step index within the chunk, vessel, where, value); ``value`` is the largest
+    (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure.
     """
-    n = A.shape[0]
-    dA = S[S_DA, :n]
-    dQ = S[S_DQ, :n]
-    A1 = S[S_A1, :n]
-    Q1 = S[S_Q1, :n]
+    nc = A.shape[0]
+    ne = end_kind.shape[0]
     for k in range(n_steps):
-        st, where, smax, ql, qr = evaluate(
-            A, Q, law, A0, K, P0, fA0, fK, fP0, fgen, fast, rho, kf, gsin, dx, order, limiter,
-            periodic, end_kind, end_par, end_st, series[0, k], series[1, k], 0.0, S, dA, dQ, diag)
+        st, v, where, rate = evaluate(
+            A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx,
+            order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
+            endA, endU, eA, eU, J, Jlaw, Jwork, diag)
         if st != OK:
-            return st, k, where, smax
-        courant = dt * smax / dx
+            return st, k, v, where, rate
+        courant = dt * rate
         if courant > diag[DIAG_COURANT]:
             diag[DIAG_COURANT] = courant
         if courant > cfl_limit:
-            return FAIL_CFL, k, -1, smax
-        for i in range(n):
+            return FAIL_CFL, k, -1, -1, rate
+        for e in range(ne):
+            qsum[e] = endA[e] * endU[e]
+        for i in range(nc):
             A1[i] = A[i] + dt * dA[i]
             Q1[i] = Q[i] + dt * dQ[i]
         if order == 2:
-            st, where, smax, ql2, qr2 = evaluate(
-                A1, Q1, law, A0, K, P0, fA0, fK, fP0, fgen, fast, rho, kf, gsin, dx, order,
-                limiter, periodic, end_kind, end_par, end_st, series[0, k + 1], series[1, k + 1],
-                dt, S, dA, dQ, diag)
+            st, v, where, rate = evaluate(
+                A1, Q1, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin,
+                dx, order, limiter, end_kind, end_par, end_st, series[:, k + 1], dt, jptr, jend,
+                S, dA, dQ, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
             if st != OK:
-                return st, k, where, smax
-            for i in range(n):
+                return st, k, v, where, rate
+            for i in range(nc):
                 A1[i] = 0.5 * (A[i] + A1[i] + dt * dA[i])
                 Q1[i] = 0.5 * (Q[i] + Q1[i] + dt * dQ[i])
-            ql = 0.5 * (ql + ql2)
-            qr = 0.5 * (qr + qr2)
-        for i in range(n):
-            if not (A1[i] > 0.0 and math.isfinite(Q1[i])):
-                return FAIL_AREA, k, i, A1[i]
-        for i in range(n):
+            for e in range(ne):
+                qsum[e] = 0.5 * (qsum[e] + endA[e] * endU[e])
+        for vv in range(off.shape[0] - 1):
+            for i in range(off[vv], off[vv + 1]):
+                if not (A1[i] > 0.0 and math.isfinite(Q1[i])):
+                    return FAIL_AREA, k, vv, i - off[vv], A1[i]
+        for i in range(nc):
             A[i] = A1[i]
             Q[i] = Q1[i]
-        if not periodic:
-            commit_end(end_kind[0], -1.0, end_par[0], end_st[0], ql, dt)
-            commit_end(end_kind[1], 1.0, end_par[1], end_st[1], qr, dt)
-            diag[DIAG_VOL_LEFT] += dt * ql
-            diag[DIAG_VOL_RIGHT] += dt * qr
-    return OK, n_steps, -1, 0.0
+        for e in range(ne):
+            commit_end(end_kind[e], -1.0 if e % 2 == 0 else 1.0, end_par[e], end_st[e], qsum[e], dt)
+            vol[e] += dt * qsum[e]
+    return OK, n_steps, -1, -1, 0.0
+
+
+@njit(cache=True)
+def sample_probes(A, Q, off, law, A0, K, P0, endA, endU, pv, plo, phi, pw, out):
+    """A, Q, u, P at probes into out (4, probes): probe k lies between nodes plo[k] and phi[k]
+    of vessel pv[k] with weight pw[k] on phi; node 0 is the end at x = 0, node n + 1 the end at
+    x = L, node j the centre of cell j - 1."""
+    for k in range(pv.shape[0]):
+        v = pv[k]
+        n = off[v + 1] - off[v]
+        acc = np.zeros(4)
+        for node, w in ((plo[k], 1.0 - pw[k]), (phi[k], pw[k])):
+            if node == 0:
+                a, u, c = endA[2 * v], endU[2 * v], off[v]
+            elif node == n + 1:
+                a, u, c = endA[2 * v + 1], endU[2 * v + 1], off[v + 1] - 1
+            else:
+                c = off[v] + node - 1
+                a, u = A[c], Q[c] / A[c]
+            acc[0] += w * a
+            acc[1] += w * a * u
+            acc[2] += w * u
+            acc[3] += w * pressure(law[v], a, A0[c], K[c], P0[c])
+        for r in range(4):
+            out[r, k] = acc[r]

@@ -54,7 +54,7 @@ def test_cfl_violation_during_a_run_with_fixed_dt():
     """The wave speed grows with pressure: a fixed dt that was fine at rest breaks later."""
     v = Vessel.artery("radial", 0.1, 1e-3, A0, 5e6)
     s0 = VesselSolver(v, BLOOD, Flow(1e-6), Closed(), order=1)
-    dt = 0.99 * s0.cfl_limit * v.dx / s0.wave_speed()
+    dt = 0.99 * s0.cfl_limit / s0.wave_rates().max()
     s = VesselSolver(v, BLOOD, Flow(3e-4), Closed(), order=1, dt=dt)
     with pytest.raises(NumericalError, match=r"violates the CFL condition.*in vessel 'radial'.*"
                                              r"admissible dt is <="):

@@ -132,7 +132,7 @@ def test_failed_run_leaves_complete_files_only(tmp_path, capsys):
 @pytest.mark.parametrize("path", sorted((REPO / "scenarios").glob("*.yaml")))
 def test_shipped_scenarios_validate(path):
     scen = scenario.load(path)
-    assert scen.solver().vessel.n_cells > 0
+    assert scen.solver().off[-1] > 0
 
 
 def test_units_are_converted_at_the_edge():

@@ -7,7 +7,6 @@ import pytest
 
 from cosim.boundary_conditions import RCR, Flow, NonReflecting, Periodic, Pressure
 from cosim.numerics import codes
-from cosim.numerics.kinetic import S_AL, S_AR, S_UL, S_UR
 from cosim.numerics.kinetic_reference import rhs as rhs_numpy
 from cosim.numerics.stepper import evaluate
 from cosim.physics.blood import Blood
@@ -36,18 +35,20 @@ def _perturbed(solver, seed):
     solver.Q[:] = solver.A * (0.2 * np.cos(3 * x) + 0.02 * rng.standard_normal(x.size))
 
 
-def _compiled_rhs(s: VesselSolver, tau=0.0):
+def _compiled_rhs(s: VesselSolver, values=(2e-5, 1.2e4), tau=0.0):
+    """The compiled L(U) of a one-vessel solver; returns dA, dQ and the end states it used."""
     n = s.vessel.n_cells
     dA, dQ = np.zeros(n), np.zeros(n)
-    code, A0, K, P0 = s._law
-    fA0, fK, fP0, fgen = s._faces
-    v = s.vessel
-    st, where, smax, ql, qr = evaluate(
-        s.A, s.Q, code, A0, K, P0, fA0, fK, fP0, fgen, s.fast, s.blood.rho, s.blood.K_f, v.g_sin,
-        v.dx, s.order, LIMITERS[s.limiter], s.periodic, s._kinds, s._par, s._st, 2e-5, 1.2e4,
-        tau, s._S, dA, dQ, s.diag)
+    st, v, where, rate = evaluate(
+        s.A, s.Q, *s._args(), s.order, LIMITERS[s.limiter], s.end_kind, s.end_par, s.end_st,
+        np.array(values, dtype=float), tau, s.jptr, s.jend, s._S, dA, dQ, s.endA, s.endU, s._eA,
+        s._eU, s._J, s._Jlaw, s._Jwork, s.diag.copy())
     assert st == codes.OK
-    return dA, dQ
+    return dA, dQ, ((s.endA[0], s.endU[0]), (s.endA[1], s.endU[1]))
+
+
+def _faces(s):
+    return (s.fA0, s.fK, s.fP0, s.fgen)
 
 
 @pytest.mark.parametrize("make", [_artery, _vein])
@@ -57,23 +58,11 @@ def test_compiled_rhs_equals_numpy_twin(make, order, limiter, inclination):
     v = make(inclination=inclination)
     s = VesselSolver(v, BLOOD, Flow(2e-5), Pressure(1.2e4), order=order, limiter=limiter)
     _perturbed(s, 1)
-    dA, dQ = _compiled_rhs(s)
-    S = s._S
-    n = v.n_cells
-    # end states the kernel used, recomputed from its edge states with the same end solver
-    from cosim.numerics.ends import end_state
-    code, A0, K, P0 = s._law
-    el = end_state(codes.END_FLOW, -1.0, S[S_AL, 0], S[S_UL, 0], code, A0[0], K[0], P0[0],
-                   BLOOD.rho, s._par[0], s._st[0], 2e-5, 0.0)
-    er = end_state(codes.END_PRESSURE, 1.0, S[S_AR, n - 1], S[S_UR, n - 1], code, A0[-1], K[-1],
-                   P0[-1], BLOOD.rho, s._par[1], s._st[1], 1.2e4, 0.0)
-    dA_np, dQ_np, _ = rhs_numpy(s.A, s.Q, code, A0, K, P0, s._faces, BLOOD.rho, BLOOD.K_f,
-                                v.g_sin, v.dx, order, LIMITERS[limiter], False,
-                                ((el[0], el[1]), (er[0], er[1])))
-    scale_a = np.abs(dA_np).max()
-    scale_q = np.abs(dQ_np).max()
-    np.testing.assert_allclose(dA, dA_np, rtol=0, atol=1e-11 * scale_a)
-    np.testing.assert_allclose(dQ, dQ_np, rtol=0, atol=1e-11 * scale_q)
+    dA, dQ, ends = _compiled_rhs(s)
+    dA_np, dQ_np, _ = rhs_numpy(s.A, s.Q, s.law[0], s.A0, s.K, s.P0, _faces(s), BLOOD.rho,
+                                BLOOD.K_f, v.g_sin, v.dx, order, LIMITERS[limiter], False, ends)
+    np.testing.assert_allclose(dA, dA_np, rtol=0, atol=1e-11 * np.abs(dA_np).max())
+    np.testing.assert_allclose(dQ, dQ_np, rtol=0, atol=1e-11 * np.abs(dQ_np).max())
 
 
 @pytest.mark.parametrize("make", [_artery, _vein])
@@ -81,10 +70,9 @@ def test_periodic_rhs_equals_numpy_twin(make):
     v = make(varying=True)
     s = VesselSolver(v, BLOOD, Periodic(), Periodic(), order=2, limiter="mc")
     _perturbed(s, 2)
-    dA, dQ = _compiled_rhs(s)
-    code, A0, K, P0 = s._law
-    dA_np, dQ_np, _ = rhs_numpy(s.A, s.Q, code, A0, K, P0, s._faces, BLOOD.rho, BLOOD.K_f,
-                                0.0, v.dx, 2, codes.LIMITER_MC, True, None)
+    dA, dQ, _ = _compiled_rhs(s, values=(0.0, 0.0))
+    dA_np, dQ_np, _ = rhs_numpy(s.A, s.Q, s.law[0], s.A0, s.K, s.P0, _faces(s), BLOOD.rho,
+                                BLOOD.K_f, 0.0, v.dx, 2, codes.LIMITER_MC, True, None)
     np.testing.assert_allclose(dA, dA_np, rtol=0, atol=1e-11 * np.abs(dA_np).max())
     np.testing.assert_allclose(dQ, dQ_np, rtol=0, atol=1e-11 * np.abs(dQ_np).max())
 
@@ -97,8 +85,8 @@ def test_fast_path_equals_general_path(make):
     for fast in (True, False):
         s = VesselSolver(v, BLOOD, Flow(lambda t: 2e-5 * np.sin(20 * t) ** 2),
                          RCR(1e7, 1e8, 1e-9), order=1)
-        assert s.fast
-        s.fast = fast
+        assert s.fast[0]
+        s.fast[0] = fast
         _perturbed(s, 3)
         s.advance(300)
         runs.append((s.A.copy(), s.Q.copy(), s.capacitor_pressures[1]))
@@ -116,19 +104,19 @@ def test_twin_drives_same_trajectory():
     ref = mk()
     _perturbed(ref, 4)
     A, Q = ref.A.copy(), ref.Q.copy()
-    pc = np.array(ref._st[1])
+    pc = np.array(ref.end_st[1])
     ref.advance(100)
-    code, A0, K, P0 = ref._law
+    code, A0, K, P0 = ref.law[0], ref.A0, ref.K, ref.P0
     rho, dt = BLOOD.rho, 1e-5
 
     def L(A, Q, tau):
-        _, _, (AL, uL, AR, uR) = rhs_numpy(A, Q, code, A0, K, P0, ref._faces, rho, BLOOD.K_f, 0.0,
-                                           v.dx, 2, codes.LIMITER_MC, False, ((1, 0), (1, 0)))
+        _, _, (AL, uL, AR, uR) = rhs_numpy(A, Q, code, A0, K, P0, _faces(ref), rho, BLOOD.K_f,
+                                           0.0, v.dx, 2, codes.LIMITER_MC, False, ((1, 0), (1, 0)))
         el = end_state(codes.END_FLOW, -1.0, AL[0], uL[0], code, A0[0], K[0], P0[0], rho,
-                       ref._par[0], ref._st[0], 1e-5, tau)
+                       ref.end_par[0], ref.end_st[0], 1e-5, tau)
         er = end_state(codes.END_RCR, 1.0, AR[-1], uR[-1], code, A0[-1], K[-1], P0[-1], rho,
-                       ref._par[1], pc, 0.0, tau)
-        dA, dQ, _ = rhs_numpy(A, Q, code, A0, K, P0, ref._faces, rho, BLOOD.K_f, 0.0, v.dx, 2,
+                       ref.end_par[1], pc, 0.0, tau)
+        dA, dQ, _ = rhs_numpy(A, Q, code, A0, K, P0, _faces(ref), rho, BLOOD.K_f, 0.0, v.dx, 2,
                               codes.LIMITER_MC, False, ((el[0], el[1]), (er[0], er[1])))
         return dA, dQ, er[0] * er[1]
 
@@ -137,7 +125,7 @@ def test_twin_drives_same_trajectory():
         A1, Q1 = A + dt * dA1, Q + dt * dQ1
         dA2, dQ2, q2 = L(A1, Q1, dt)
         A, Q = 0.5 * (A + A1 + dt * dA2), 0.5 * (Q + Q1 + dt * dQ2)
-        commit_end(codes.END_RCR, 1.0, ref._par[1], pc, 0.5 * (q1 + q2), dt)
+        commit_end(codes.END_RCR, 1.0, ref.end_par[1], pc, 0.5 * (q1 + q2), dt)
     np.testing.assert_allclose(ref.A, A, rtol=1e-12)
     np.testing.assert_allclose(ref.Q, Q, rtol=0, atol=1e-11 * np.abs(Q).max())
     assert ref.capacitor_pressures[1] == pytest.approx(pc[0], rel=1e-12)

@@ -62,7 +62,7 @@ def test_periodic_state_gives_up_after_max_cycles():
 def test_probe_positions_interpolate_cells_and_ends():
     s = _solver()
     s.advance(2000)
-    A, Q, u, P = s.sample(np.array([0.0, s.vessel.x[3], s.vessel.length]))
+    A, Q, u, P = s.sample_at([0.0, s.vessel.x[3], s.vessel.length])
     assert A[1] == s.A[3] and Q[1] == s.Q[3]
     (al, ul), (ar, ur) = s.end_states()
     assert A[0] == al and Q[2] == pytest.approx(ar * ur)

@@ -32,7 +32,7 @@ def test_steady_inflow_reaches_p_out_plus_q_r_total(order, outlet):
     while s.t < 5.0:  # reflections between inlet and terminal decay by ~0.86 every 20 ms
         s.advance_chunk(2000)
     (al, ul), (ar, ur) = s.end_states()
-    code, A0, K, P0 = s._law
+    code, A0, K, P0 = s.law[0], s.A0, s.K, s.P0
     p_end = pressure(code, ar, A0[-1], K[-1], P0[-1])
     assert ar * ur == pytest.approx(Q0, rel=1e-9)
     assert p_end == pytest.approx(P_out + Q0 * R_total, rel=1e-9)

@@ -31,7 +31,7 @@ def test_linear_pulse_speed_and_amplitude(order, dx):
     while s.t < 0.42:
         s.advance_chunk(4)
         t.append(s.t)
-        P.append(s.sample(xs)[3])
+        P.append(s.sample_at(xs)[3])
     t, P = np.array(t), np.array(P)
     arrival = (t[:, None] * P).sum(0) / P.sum(0)
     speeds = np.diff(xs) / np.diff(arrival)

@@ -63,6 +63,6 @@ def test_a_scheme_without_hydrostatic_reconstruction_would_not_rest():
     """Control: the same rest state evaluated with naive face states moves (the test can fail)."""
     v = tapered_stepped_artery()
     s = VesselSolver(v, BLOOD, Closed(), Closed(), order=1, initial_pressure=1e4, dt=2e-5)
-    s._faces[3][:] = False   # disable the reconstruction: plain kinetic fluxes across jumps
+    s.fgen[:] = False   # disable the reconstruction: plain kinetic fluxes across jumps
     s.advance(100)
     assert np.max(np.abs(s.Q / s.A)) > 1e-4

@@ -238,6 +238,7 @@ int cm_exit_init(cm_instance* inst) {
 
 int cm_do_step(cm_instance* inst, double t, double h) {
   int i, j;
+  double fs;
   const int na = CM_NA;
   if (!isfinite(t) || !isfinite(h) || h < 0) {
     cm_logf(inst, CM_ERROR, "logStatusError",
@@ -252,12 +253,18 @@ int cm_do_step(cm_instance* inst, double t, double h) {
     inst->dirty = 1;
     if (cm_update(inst) != CM_OK) return CM_ERROR;
     if (eval_jac(inst) != CM_OK) return CM_ERROR;
-    /* augmented matrix [[h A, h f], [0, 0]], column-major */
+    /* augmented matrix [[h A, b], [0, 0]] (column-major) with b = h f / fs: the top-right
+     * block of its exponential, phi1(h A) b, is linear in b, so b is scaled to unit size
+     * and the result multiplied by fs; then the number of squarings depends on h A only. */
+    fs = 0.0;
+    for (i = 0; i < CM_NX; i++)
+      if (fabs(h * inst->v[CM_OFF_DX + i]) > fs) fs = fabs(h * inst->v[CM_OFF_DX + i]);
+    if (fs == 0.0) fs = 1.0;
     for (j = 0; j < na; j++)
       for (i = 0; i < na; i++) {
         double a = 0.0;
         if (i < CM_NX && j < CM_NX) a = h * inst->jfx[i + j * CM_NX];
-        else if (i < CM_NX && j == CM_NX) a = h * inst->v[CM_OFF_DX + i];
+        else if (i < CM_NX && j == CM_NX) a = h * inst->v[CM_OFF_DX + i] / fs;
         inst->ma[i + j * na] = a;
       }
     if (cm_expm(na, inst->ma, inst->me, inst->m1, inst->m2, inst->m3, inst->piv) != 0 ||
@@ -266,7 +273,7 @@ int cm_do_step(cm_instance* inst, double t, double h) {
               inst->time);
       return CM_ERROR;
     }
-    for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += inst->me[i + CM_NX * na];
+    for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += fs * inst->me[i + CM_NX * na];
   }
   inst->time = t + h;
   inst->dirty = 1;

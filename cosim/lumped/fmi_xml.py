@@ -175,7 +175,7 @@ def model_description_fmi2(model: LumpedModel, guid: str, tool: str, version: st
     def unknown(vr: int, deps: list[int] | None) -> str:
         kw = {"index": index_of_vr[vr]}
         if deps is not None:
-            kw["dependencies"] = " ".join(str(index_of_vr[d]) for d in deps)
+            kw["dependencies"] = " ".join(str(i) for i in sorted(index_of_vr[d] for d in deps))
         return "      <Unknown" + _attrs(**kw) + "/>"
 
     outs = lay.output_vrs()
@@ -235,10 +235,10 @@ def model_description_fmi3(model: LumpedModel, guid: str, tool: str, version: st
     L.append("  <ModelStructure>")
     for r in lay.output_vrs():
         L.append("    <Output" + _attrs(valueReference=r,
-                                        dependencies=" ".join(map(str, lay.deps[r]))) + "/>")
+                                        dependencies=" ".join(map(str, sorted(lay.deps[r])))) + "/>")
     for r in lay.deriv_vrs:
         L.append("    <ContinuousStateDerivative" + _attrs(
-            valueReference=r, dependencies=" ".join(map(str, lay.deps[r]))) + "/>")
+            valueReference=r, dependencies=" ".join(map(str, sorted(lay.deps[r])))) + "/>")
     for r in lay.initial_unknown_vrs():
         L.append("    <InitialUnknown" + _attrs(valueReference=r) + "/>")
     L += ["  </ModelStructure>", "</fmiModelDescription>", ""]

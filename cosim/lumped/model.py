@@ -102,12 +102,18 @@ class LumpedModel:
         return np.array([v.start for v in self.parameters], dtype=float)
 
     def dependencies(self) -> tuple[np.ndarray, np.ndarray]:
-        """Structural dependency (boolean) of (f, g) on (x, u) from the Jacobian sparsity."""
+        """Structural dependency (boolean matrices) of f and g on (x, u), from the sparsity
+        of their Jacobians; columns are the states, then the inputs."""
         xu = ca.vertcat(self.x, self.u)
-        df = ca.jacobian(self.ode, xu).sparsity()
-        dg = ca.jacobian(self.out, xu).sparsity()
-        return np.array(df, dtype=bool) if df.numel() else np.zeros((self.x.numel(), xu.numel()), bool), \
-            np.array(dg, dtype=bool) if dg.numel() else np.zeros((self.out.numel(), xu.numel()), bool)
+
+        def pattern(expr: ca.SX) -> np.ndarray:
+            sp = ca.jacobian(expr, xu).sparsity()
+            dense = np.zeros((expr.numel(), xu.numel()), dtype=bool)
+            for r, c in zip(sp.get_triplet()[0], sp.get_triplet()[1]):
+                dense[r, c] = True
+            return dense
+
+        return pattern(self.ode), pattern(self.out)
 
     def validate(self) -> None:
         """Check sizes and that parameters and inputs have finite start values."""

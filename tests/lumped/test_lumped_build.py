@@ -139,3 +139,17 @@ def test_openmodelica_route_is_used_when_omc_is_on_path(tmp_path, monkeypatch):
     assert "modelica/Cosim/package.mo" in script
     # the FMUs of the rumoca/CasADi route are still built and listed
     assert {e["route"] for e in manifest["fmus"]} == {"openmodelica", "rumoca+casadi"}
+
+
+def test_cli_build_fmus(tmp_path):
+    """`cosim build-fmus --out DIR` (the CLI contract) writes every FMU and the manifest."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", "import sys; from cosim.cli import main; "
+                           "sys.exit(main(['build-fmus', '--out', sys.argv[1]]))", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert len(manifest["fmus"]) == 2 * len(MODELS)
+    assert all((tmp_path / e["file"]).is_file() for e in manifest["fmus"])

@@ -14,9 +14,11 @@ The route and its workarounds (see docs/organ-models.md, "How the build works"):
 3. CasADi's Base Modelica importer builds a ``DaeBuilder``; ``ode`` and the dependent
    variables ``w`` are evaluated with SX symbols, which gives f(x, u, p), g(x, u, p) and c(p).
 
-Restrictions inherited from the importer: scalar variables only, and state equations in the
-form ``der(x) = expression``. A model outside these restrictions raises :class:`BuildError`
-naming the model and, where the tools say so, the equation.
+Restrictions: scalar variables only, explicit equations (``der(x) = expression`` for each
+state, ``y = expression`` for every other variable), no explicit dependence on ``time`` (time
+variation enters through the inputs), state start values made of parameters and literals.
+A model outside these restrictions raises :class:`BuildError` naming the model and the
+equation or variable concerned.
 """
 from __future__ import annotations
 
@@ -194,46 +196,58 @@ def _captured_output(path: Path):
         os.close(saved[1])
 
 
+def _extract(dae: ca.DaeBuilder, class_name: str, x_sym: dict, p_sym: dict):
+    """ODE and dependent variables of an imported DaeBuilder, evaluated with SX symbols."""
+    dae_x = [str(n) for n in dae.x()]
+    dae_p = [str(n) for n in dae.p()]
+    if dae.nz() or dae.nq():
+        raise BuildError(
+            f"{class_name}: algebraic equations that CasADi could not solve explicitly "
+            f"({dae.nz()} algebraic variables); write the model as an explicit ODE")
+    if ca.depends_on(ca.vertcat(*dae.ode(), *dae.wdef()), dae.var("time")):
+        raise BuildError(f"{class_name}: the equations depend on time explicitly; drive "
+                         "time-varying quantities through inputs instead")
+    unknown = [n for n in dae_x if n not in x_sym] + [n for n in dae_p if n not in p_sym]
+    if unknown:
+        raise BuildError(f"{class_name}: CasADi found variables unknown to rumoca: {unknown}")
+    fun = dae.create("f", ["x", "p"], ["ode", "wdef"]).expand()
+    ode, wdef = fun(ca.vertcat(*[x_sym[n] for n in dae_x]), ca.vertcat(*[p_sym[n] for n in dae_p]))
+    w_names = [str(n) for n in dae.w()]
+    return (dae_x, {n: ode[i] for i, n in enumerate(dae_x)},
+            {n: wdef[i] for i, n in enumerate(w_names)}, dae_p)
+
+
 def _casadi_expressions(text: str, class_name: str, x_sym: dict, p_sym: dict):
     """Import the Base Modelica text into a DaeBuilder (in a private temporary directory)
     and evaluate its ODE and dependent variables with the given SX symbols.
 
     Returns (state names in CasADi's order, ode by state name, w by name, CasADi's p names).
+    The DaeBuilder is released before the temporary directory is removed (CasADi deletes
+    its scratch folders there when the object dies), also when the import fails.
     """
+    problem, result = None, None
     with tempfile.TemporaryDirectory(prefix="cosim-bmo-") as tmp:
         path = Path(tmp) / "model.bmo"
         path.write_text(text)
+        log = Path(tmp) / "importer.log"
         cwd = os.getcwd()
+        dae = None
         try:
             os.chdir(tmp)  # the importer writes scratch folders next to the file
-            log = Path(tmp) / "importer.log"
-            try:
-                with _captured_output(log):
-                    dae = ca.DaeBuilder(class_name.replace(".", "_"), str(path))
-            except RuntimeError as e:
-                raise BuildError(f"{class_name}: CasADi's Base Modelica importer failed: {e}\n"
-                                 f"{log.read_text().strip()}") from e
-            dae_x = [str(n) for n in dae.x()]
-            dae_p = [str(n) for n in dae.p()]
-            if dae.nz() or dae.nq():
-                raise BuildError(
-                    f"{class_name}: algebraic equations that CasADi could not solve explicitly "
-                    f"({dae.nz()} algebraic variables); write the model as an explicit ODE")
-            unknown = [n for n in dae_x if n not in x_sym] + [n for n in dae_p if n not in p_sym]
-            if unknown:
-                raise BuildError(f"{class_name}: CasADi found variables unknown to rumoca: {unknown}")
-            fun = dae.create("f", ["x", "p"], ["ode", "wdef"]).expand()
-            ode, wdef = fun(ca.vertcat(*[x_sym[n] for n in dae_x]),
-                            ca.vertcat(*[p_sym[n] for n in dae_p]))
-            w_names = [str(n) for n in dae.w()]
-            del fun, dae  # CasADi removes its scratch folders here, inside tmp
+            with _captured_output(log):
+                dae = ca.DaeBuilder(class_name.replace(".", "_"), str(path))
+            result = _extract(dae, class_name, x_sym, p_sym)
+        except BuildError as e:
+            problem = str(e)
         except RuntimeError as e:
-            raise BuildError(f"{class_name}: CasADi's Base Modelica importer failed: {e}") from e
+            problem = (f"{class_name}: CasADi's Base Modelica importer failed: {e}\n"
+                       f"{log.read_text().strip() if log.is_file() else ''}")
         finally:
+            dae = None
             os.chdir(cwd)
-    ode_by_name = {n: ode[i] for i, n in enumerate(dae_x)}
-    w_by_name = {n: wdef[i] for i, n in enumerate(w_names)}
-    return dae_x, ode_by_name, w_by_name, dae_p
+    if problem is not None:
+        raise BuildError(problem)
+    return result
 
 
 def translate(mo_root: Path, class_name: str) -> LumpedModel:

@@ -68,6 +68,11 @@ def test_untranslatable_equation_names_model_and_equation(tmp_path):
     assert "der(P)" in msg and "C *" in msg
 
 
+def test_time_dependent_model_is_refused_with_a_reason(tmp_path):
+    with pytest.raises(BuildError, match="Extra.TimeDependent: the equations depend on time"):
+        build_fmus(tmp_path, log=lambda m: None, mo_root=DATA, models=("Extra.TimeDependent",))
+
+
 def test_syntax_error_names_file_and_line(tmp_path):
     pkg = tmp_path / "mo" / "Broken"
     pkg.mkdir(parents=True)

@@ -22,4 +22,11 @@ package Extra "Models used only by the tests of the build (a new organ model fro
     C*der(P) = Q - P/R;
     P_out = P;
   end Implicit;
+  model TimeDependent "Not translatable: explicit dependence on time"
+    parameter Real a(unit = "1/s") = 1 "Rate";
+    input Real u(unit = "1/s", start = 0) "Forcing";
+    output Real x(unit = "1", start = 0, fixed = true) "State";
+  equation
+    der(x) = -a*x + sin(time) + u;
+  end TimeDependent;
 end Extra;

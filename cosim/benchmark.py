@@ -71,7 +71,7 @@ def cca_to_periodic_seconds() -> tuple[float, int]:
     scen = scenario.load(Path(__file__).resolve().parent.parent / "scenarios"
                          / "single_artery_cca.yaml")
     res = run(scen.solver(), probes=scen.probes(), stop=scen.stop,
-              sample_interval=scen.spec.run.sample_interval, period=scen.period)
+              sample_interval=scen.sample_interval, period=scen.period)
     return res.wall_time, int(round(res.series.t[-1] / scen.period))
 
 

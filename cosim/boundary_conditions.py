@@ -79,7 +79,7 @@ class PeriodicTable(Waveform):
     """
 
     def __init__(self, t, values, *, source: str = "table", closed: bool = True,
-                 rtol: float = 1e-3):
+                 rtol: float = 1e-3, check_closure: bool = True):
         t = np.asarray(t, dtype=float)
         v = np.asarray(values, dtype=float)
         if t.ndim != 1 or v.shape != t.shape or t.size < 2:
@@ -97,7 +97,7 @@ class PeriodicTable(Waveform):
                              value=float(t[row - 1]), allowed="strictly increasing times")
         if closed:
             span = float(np.ptp(v)) or max(abs(float(v[0])), 1e-300)
-            if abs(v[-1] - v[0]) > rtol * span:
+            if check_closure and abs(v[-1] - v[0]) > rtol * span:
                 raise InputError(
                     "the table is not periodic: its last value differs from its first by "
                     f"{abs(v[-1] - v[0]):.4g} (more than {rtol:g} of its range)", source=source,
@@ -112,7 +112,7 @@ class PeriodicTable(Waveform):
 
     @classmethod
     def from_file(cls, path: str | Path, *, scale: float = 1.0, closed: bool | None = None,
-                  time_scale: float = 1.0):
+                  time_scale: float = 1.0, check_closure: bool = True):
         """Read two whitespace- or comma-separated columns ``t, value`` (``#`` comments).
 
         ``scale`` and ``time_scale`` convert to SI. If ``closed`` is None the table is taken as
@@ -135,7 +135,7 @@ class PeriodicTable(Waveform):
         if closed is None:
             span = float(np.ptp(v)) or 1.0
             closed = abs(v[-1] - v[0]) <= 1e-3 * span
-        return cls(t, v, source=str(path), closed=closed)
+        return cls(t, v, source=str(path), closed=closed, check_closure=check_closure)
 
     def __call__(self, t):
         tt = np.mod(np.asarray(t, dtype=float) - self.t0, self.period) + self.t0

@@ -40,12 +40,14 @@ def cmd_run(args) -> int:
     out = Path(args.out)
     if not args.quiet:
         net = scen.network
-        print(f"cosim {__version__}: {scen.spec.name}: {len(net.vessels)} vessel(s), "
+        for note in scen.notes:
+            print(f"note: {note}", file=sys.stderr)
+        print(f"cosim {__version__}: {scen.name}: {len(net.vessels)} vessel(s), "
               f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
               f"{solver.order}, dt = {solver.dt:.3g} s", file=sys.stderr)
     try:
         result = run(solver, probes=probes, stop=scen.stop,
-                     sample_interval=scen.spec.run.sample_interval, period=scen.period,
+                     sample_interval=scen.sample_interval, period=scen.period,
                      progress=None if args.quiet else _progress, progress_every=2.0)
     except NumericalError as err:
         partial = getattr(err, "partial", None)
@@ -53,8 +55,9 @@ def cmd_run(args) -> int:
             write_result(partial, out, plots=False)
             print(f"cosim: the samples recorded until the failure are in {out}/", file=sys.stderr)
         raise
-    written = write_result(result, out, plots=scen.spec.output.plots,
-                           extra_summary={"scenario": str(scen.path), "scenario_name": scen.spec.name})
+    written = write_result(result, out, plots=scen.plots,
+                           extra_summary={"scenario": str(scen.path), "scenario_name": scen.name,
+                                          "notes": scen.notes})
     if not args.quiet:
         print(f"{result.stop.reason}; wall time {result.wall_time:.2f} s", file=sys.stderr)
         print(f"wrote {len(written)} files to {out}/", file=sys.stderr)

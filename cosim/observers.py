@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cosim.errors import InputError
+from cosim.units import MMHG
 
 QUANTITIES = ("A", "Q", "u", "P")
 UNITS = {"A": "m^2", "Q": "m^3/s", "u": "m/s", "P": "Pa"}
@@ -106,19 +107,28 @@ class StopAfterCycles(StopRule):
 class PeriodicState(StopRule):
     """Stop when the probed pressure repeats from one cycle to the next.
 
-    After each complete cycle ``k`` the change is
-    ``delta_k = max over probes and samples |P_k(t) - P_{k-1}(t)| / (max P_k - min P_k)``
-    (relative to the pulse pressure); the run stops when ``delta_k <= tolerance``, or fails to
-    converge after ``max_cycles`` (the run then stops, and the summary says so).
+    After each complete cycle ``k`` the change ``delta_k`` between cycles ``k`` and ``k - 1`` is,
+    over the probes used (all, or those named in ``probes``):
+
+    * ``metric="relative"`` (default): ``max |P_k(t) - P_{k-1}(t)| / (max P_k - min P_k)``,
+      relative to the pulse pressure;
+    * ``metric="rms_mmHg"`` (openBF's criterion): the largest RMS over the cycle of
+      ``P_k(t) - P_{k-1}(t)``, in mmHg.
+
+    The run stops when ``delta_k <= tolerance``, or after ``max_cycles`` without (the summary
+    says so).
     """
 
     period: float
     tolerance: float = 1e-3
     max_cycles: int = 50
     min_cycles: int = 2
+    metric: str = "relative"
+    probes: tuple = ()
     history: list = field(default_factory=list)
     converged: bool = False
     _samples_per_cycle: int = 0
+    _use: object = None
 
     def __post_init__(self):
         if not (math.isfinite(self.period) and self.period > 0):
@@ -129,14 +139,23 @@ class PeriodicState(StopRule):
         if not (isinstance(self.max_cycles, int) and self.max_cycles >= 2):
             raise InputError("max_cycles must be an integer >= 2", key="max_cycles",
                              value=self.max_cycles)
+        if self.metric not in ("relative", "rms_mmHg"):
+            raise InputError("unknown periodic-state metric", key="metric", value=self.metric,
+                             allowed="relative, rms_mmHg")
 
-    def bind(self, sample_interval: float):
+    def bind(self, sample_interval: float, probe_names: list[str] | None = None):
         m = self.period / sample_interval
         if abs(m - round(m)) > 1e-6 * m:
             raise InputError("the cardiac period is not a whole number of sample intervals",
                              key="sample_interval", value=sample_interval,
                              allowed=f"a divisor of the period {self.period:g} s")
         self._samples_per_cycle = int(round(m))
+        if self.probes and probe_names is not None:
+            missing = [p for p in self.probes if p not in probe_names]
+            if missing:
+                raise InputError("periodic-state probe not recorded", key="probes",
+                                 value=missing[0], allowed=", ".join(probe_names))
+            self._use = np.array([probe_names.index(p) for p in self.probes])
 
     def check(self, t, series):
         m = self._samples_per_cycle
@@ -147,15 +166,20 @@ class PeriodicState(StopRule):
         if k < 2:
             return False
         P = series.values("P")
+        if self._use is not None:
+            P = P[:, self._use]
         cur = P[(k - 1) * m + 1:k * m + 1]
         prev = P[(k - 2) * m + 1:(k - 1) * m + 1]
-        span = np.maximum(cur.max(axis=0) - cur.min(axis=0), 1e-12)
-        delta = float(np.max(np.abs(cur - prev).max(axis=0) / span))
+        if self.metric == "relative":
+            span = np.maximum(cur.max(axis=0) - cur.min(axis=0), 1e-12)
+            delta = float(np.max(np.abs(cur - prev).max(axis=0) / span))
+        else:
+            delta = float(np.max(np.sqrt(np.mean((cur - prev) ** 2, axis=0)))) / MMHG
         self.history.append(delta)
         if k >= self.min_cycles and delta <= self.tolerance:
             self.converged = True
             self.reason = (f"periodic state after {k} cycles (change {delta:.3g} <= "
-                           f"{self.tolerance:g})")
+                           f"{self.tolerance:g}{' mmHg' if self.metric != 'relative' else ''})")
             return True
         if k >= self.max_cycles:
             self.reason = (f"no periodic state after {k} cycles (last change {delta:.3g} > "
@@ -167,4 +191,5 @@ class PeriodicState(StopRule):
         return {"periodic_state_reached": self.converged,
                 "cycle_to_cycle_change": self.history[-1] if self.history else None,
                 "cycle_to_cycle_history": list(self.history),
+                "periodic_metric": self.metric,
                 "tolerance": self.tolerance}

@@ -116,7 +116,7 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
             raise InputError(f"probe {p.name!r} lies outside vessel {solver.names[i]!r}",
                              key="x", value=p.x, allowed=f"0 <= x <= {L:g} m")
     if isinstance(stop, PeriodicState):
-        stop.bind(sample_interval)
+        stop.bind(sample_interval, [p.name for p in probes])
     m = steps_per_interval(solver, sample_interval)
     xs = np.array([p.x for p in probes])
     series = SampleSeries(len(probes))
@@ -129,20 +129,27 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     def record():
         series.append(solver.t, solver.sample(plan))
 
+    spc = int(round(period / sample_interval)) if period else None
     try:
         record()
         while True:
-            solver.advance_chunk(m)
-            m = int(round(sample_interval / solver.dt))
-            record()
+            k = _samples_to_next_check(stop, series.n - 1, spc, sample_interval)
+            buf = np.empty((k, 4, len(probes)))
+            try:
+                solver.advance_chunk(k * m, plan, sample_interval, buf)
+            finally:  # keep what was sampled, also when the chunk failed
+                m = int(round(sample_interval / solver.dt))
+                n0 = solver.chunk_start_n
+                for j in range(min((solver.n - n0) // m, k)):
+                    series.append(solver.t_start + (n0 + (j + 1) * m) * solver.dt, buf[j])
             done = stop.check(solver.t, series)
             now = time.perf_counter()
             if progress is not None and (done or now - last_report >= progress_every):
                 last_report = now
-                info = {"t": solver.t, "wall": now - t_wall, "period": period,
-                        "change": getattr(stop, "history", [None])[-1] if getattr(stop, "history", None) else None,
-                        "steps": solver.steps_total, "done": done}
-                progress(info)
+                hist = getattr(stop, "history", None)
+                progress({"t": solver.t, "wall": now - t_wall, "period": period,
+                          "change": hist[-1] if hist else None, "steps": solver.steps_total,
+                          "done": done})
             if done:
                 break
     except NumericalError as err:
@@ -153,6 +160,22 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         raise
     result.wall_time = time.perf_counter() - t_wall
     return result
+
+
+def _samples_to_next_check(stop: StopRule, done: int, per_cycle: int | None,
+                           interval: float) -> int:
+    """Samples until the stop rule next needs to look: the end of the current cycle, the end
+    time, or at most 1000 samples (to keep progress reports coming)."""
+    limit = 1000
+    if per_cycle:
+        limit = per_cycle - done % per_cycle
+    t_end = getattr(stop, "t_end", None)
+    if t_end is None and hasattr(stop, "cycles"):
+        t_end = stop.cycles * stop.period
+    if t_end is not None:
+        left = int(round(t_end / interval)) - done
+        limit = min(limit, max(left, 1))
+    return max(1, limit)
 
 
 def _vessel_of(solver: NetworkSolver, probe: Probe) -> int:

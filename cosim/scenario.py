@@ -212,6 +212,10 @@ class Scenario:
         self.network = self._network()
         self.period = self._period()
         self.stop = self._stop()
+        self.name = spec.name
+        self.sample_interval = spec.run.sample_interval
+        self.plots = spec.output.plots
+        self.notes: list[str] = []
 
     def _network(self) -> Network:
         spec = self.spec
@@ -370,8 +374,8 @@ class Scenario:
         return std + user
 
 
-def load(path: str | Path) -> Scenario:
-    """Read and validate a scenario file."""
+def load(path: str | Path):
+    """Read and validate a scenario file: cosim's format, or an openBF network file."""
     path = Path(path)
     if not path.is_file():
         raise InputError("scenario file not found", source=str(path))
@@ -382,6 +386,9 @@ def load(path: str | Path) -> Scenario:
     if not isinstance(data, dict):
         raise InputError("a scenario file must be a YAML mapping of keys to values",
                          source=str(path))
+    from cosim import openbf
+    if openbf.is_openbf(data):
+        return openbf.load(path, data)
     try:
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as err:

@@ -32,7 +32,7 @@ from cosim.physics.blood import Blood
 from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral
 from cosim.vessel import Vessel
 
-CFL_LIMIT = {1: 1.0, 2: 0.5}
+CFL_LIMIT = {1: 1.0, 2: 1.0}
 LIMITERS = {"minmod": codes.LIMITER_MINMOD, "mc": codes.LIMITER_MC}
 _SIDE_NAMES = ("start (x = 0)", "end (x = L)")
 
@@ -153,6 +153,8 @@ class NetworkSolver:
         self.vol = np.zeros(2 * nv)
         self.diag = np.zeros(codes.DIAG_SIZE)
         self._diag_scratch = np.zeros(codes.DIAG_SIZE)
+        self._no_plan = ((np.zeros(0, dtype=np.int64),) * 3 + (np.zeros(0),), 0,
+                         np.zeros((1, 4, 0)))
         self._series = np.zeros((2 * nv, 1))
         self._timed = [e for e, c in self.conditions.items() if c.kind in codes.TIME_DEPENDENT]
         self.steps_total = 0
@@ -245,16 +247,20 @@ class NetworkSolver:
         return (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0,
                 self.fgen, self.fast, self.periodic, self.blood.rho, self.kf, self.gsin, self.dx)
 
-    def advance(self, m: int):
-        """Advance by m steps. Raises NumericalError on failure (state: last good step)."""
+    def advance(self, m: int, plan=None, sample_every: int = 0, samples=None):
+        """Advance by m steps, recording the probes of ``plan`` into ``samples`` every
+        ``sample_every`` steps. Raises NumericalError on failure (state: last good step)."""
         if m <= 0:
             return
         self._fill_series(m)
+        if plan is None:
+            plan, sample_every, samples = self._no_plan
         status, k, v, where, value = advance(
             self.A, self.Q, *self._args(), self.dt, m, self.order, LIMITERS[self.limiter],
             self.cfl_limit, self.end_kind, self.end_par, self.end_st, self._series, self.jptr,
             self.jend, self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU,
-            self._eA, self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag)
+            self._eA, self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag,
+            sample_every, *plan, samples)
         self.n += k
         self.steps_total += k
         if status != codes.OK:
@@ -308,13 +314,17 @@ class NetworkSolver:
             return ("inlet (x = 0)", "outlet (x = L)")[side]
         return _SIDE_NAMES[side]
 
-    def advance_chunk(self, m: int):
+    def advance_chunk(self, m: int, plan=None, sample_interval: float | None = None,
+                      samples=None):
         """Advance m steps; with an automatic dt, redo the chunk with a smaller step when the
-        CFL limit would be broken."""
+        CFL limit would be broken. With a probe plan, record ``len(samples)`` samples evenly
+        over the chunk (``sample_interval`` apart, a whole number of steps)."""
         while True:
             snap = self.snapshot()
+            self.chunk_start_n = self.n
             try:
-                self.advance(m)
+                every = 0 if plan is None else int(round(sample_interval / self.dt))
+                self.advance(m, plan, every, samples)
                 return
             except _CflViolation as err:
                 if self.fixed_dt:
@@ -322,8 +332,10 @@ class NetworkSolver:
                                          hint=err.hint) from None
                 self.restore(snap)
                 span = m * self.dt
-                m = math.ceil(span / (self.cfl * err.admissible / self.cfl_limit))
-                self.set_dt(span / m)
+                unit = span if plan is None else sample_interval
+                k = math.ceil(unit / (self.cfl * err.admissible / self.cfl_limit))
+                self.set_dt(unit / k)
+                m = int(round(span / self.dt))
 
     # -- observation -----------------------------------------------------------------------
     def refresh_end_states(self):

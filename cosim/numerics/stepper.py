@@ -175,10 +175,13 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho,
 @njit(cache=True)
 def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx, dt,
             n_steps, order, limiter, cfl_limit, end_kind, end_par, end_st, series, jptr, jend, S,
-            dA, dQ, A1, Q1, endA, endU, eA, eU, qsum, vol, J, Jlaw, Jwork, diag):
+            dA, dQ, A1, Q1, endA, endU, eA, eU, qsum, vol, J, Jlaw, Jwork, diag,
+            sample_every, pv, plo, phi, pw, samples):
     """Advance (A, Q) in place by n_steps steps of size dt.
 
-    ``vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x).
+    ``vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x). With
+    ``sample_every > 0`` the probes of the plan (pv, plo, phi, pw; see :func:`sample_probes`)
+    are recorded into ``samples[j]`` after every ``sample_every`` steps.
     Returns (status, step index within the chunk, vessel, where, value); ``value`` is the largest
     (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure.
     """
@@ -223,7 +226,28 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, 
         for e in range(ne):
             commit_end(end_kind[e], -1.0 if e % 2 == 0 else 1.0, end_par[e], end_st[e], qsum[e], dt)
             vol[e] += dt * qsum[e]
+        if sample_every > 0 and (k + 1) % sample_every == 0:
+            st, v, where, _ = vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx,
+                                          order, limiter, end_kind, end_par, end_st,
+                                          series[:, k + 1], 0.0, jptr, jend, S, endA, endU, eA,
+                                          eU, J, Jlaw, Jwork, diag)
+            if st != OK:
+                return st, k + 1, v, where, 0.0
+            periodic_ends(A, Q, off, periodic, endA, endU)
+            sample_probes(A, Q, off, law, A0, K, P0, endA, endU, pv, plo, phi, pw,
+                          samples[(k + 1) // sample_every - 1])
     return OK, n_steps, -1, -1, 0.0
+
+
+@njit(cache=True)
+def periodic_ends(A, Q, off, periodic, endA, endU):
+    """End states of periodic vessels for sampling: the mean of the two end cells."""
+    for v in range(off.shape[0] - 1):
+        if periodic[v]:
+            a = 0.5 * (A[off[v]] + A[off[v + 1] - 1])
+            q = 0.5 * (Q[off[v]] + Q[off[v + 1] - 1])
+            endA[2 * v] = endA[2 * v + 1] = a
+            endU[2 * v] = endU[2 * v + 1] = q / a
 
 
 @njit(cache=True)

@@ -29,7 +29,7 @@ def test_steady_inflow_reaches_p_out_plus_q_r_total(order, outlet):
     else:
         end, R_total = RCR(2e8, 1.3e9, 1e-11, P_out), 1.5e9   # R_d C = 13 ms
     s = VesselSolver(_vessel(0.05), BLOOD, Flow(Q0), end, order=order)
-    while s.t < 5.0:  # reflections between inlet and terminal decay by ~0.86 every 20 ms
+    while s.t < 7.0:  # reflections between inlet and terminal decay by ~0.86 every 20 ms
         s.advance_chunk(2000)
     (al, ul), (ar, ur) = s.end_states()
     code, A0, K, P0 = s.law[0], s.A0, s.K, s.P0

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Callable
 
 import casadi as ca
+import numpy as np
 
 from . import codegen, fmi_xml, omc, package
 from .errors import BuildError
@@ -181,6 +182,25 @@ def parameter_sets(mo_root: Path) -> dict[str, dict]:
     return sets
 
 
+def check_parameter_sets(sets: dict[str, dict], models: dict[str, LumpedModel]) -> None:
+    """Each set must be valid for its base model: bounds (min/max) and the model's asserts."""
+    for name, ps in sets.items():
+        model = models.get(ps["base"])
+        if model is None:
+            continue  # base model not built in this run
+        values = dict(ps["parameters"])
+        for v in model.parameters:
+            x = values.get(v.name, v.start)
+            if (v.min is not None and x < v.min) or (v.max is not None and x > v.max):
+                raise BuildError(f"{name}: parameter {v.name} = {x} is outside "
+                                 f"[{v.min}, {v.max}] of {model.class_name}")
+        p = [values.get(v.name, v.start) for v in model.parameters]
+        checks = np.array(model.functions()["cm_chk"](p)).ravel()
+        for ok, info in zip(checks, model.check_info):
+            if ok < 0.5:
+                raise BuildError(f"{name}: invalid for {model.class_name}: {info.message}")
+
+
 def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
                mo_root: Path | None = None, models: tuple[str, ...] | None = None) -> list[Path]:
     """Build every model of ``models`` into FMI 2.0 and FMI 3.0 FMUs under ``out_dir``.
@@ -199,9 +219,10 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
     tools = tool_versions()
     log(f"building FMUs from {mo_root} into {out_dir} (rumoca {tools['rumoca']}, "
         f"CasADi {tools['casadi']}, {tools['cc']})")
-    entries, paths = [], []
+    entries, paths, built_models = [], [], []
     for class_name in models:
         model = load_model(class_name, mo_root, log)
+        built_models.append(model)
         src = source_file(mo_root, class_name)
         for version in FMI_VERSIONS:
             path = build_fmu(model, version, out_dir, tools)
@@ -236,6 +257,7 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
             })
             log(f"  {class_name} -> {path} (FMI 2.0, OpenModelica)")
     sets = parameter_sets(mo_root)
+    check_parameter_sets(sets, {m.class_name: m for m in built_models})
     (out_dir / "parameter_sets.json").write_text(json.dumps(sets, indent=2, sort_keys=True) + "\n")
     manifest = {
         "generator": "cosim build-fmus (cosim.lumped.build)",

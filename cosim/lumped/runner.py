@@ -166,6 +166,7 @@ class FMUInstance:
 
     # -- values ------------------------------------------------------------------------
     def set(self, values: Mapping[str, float]) -> None:
+        """Set parameters (before the end of initialization) or inputs, by name, SI units."""
         if not values:
             return
         vrs = self._vrs(values)
@@ -173,10 +174,12 @@ class FMUInstance:
         self._call("setReal" if self.fmi_version == "2.0" else "setFloat64", vrs, vals)
 
     def get(self, *names: str) -> np.ndarray:
+        """Current values of the named variables (outputs reflect the inputs last set)."""
         vrs = self._vrs(names)
         return np.array(self._call("getReal" if self.fmi_version == "2.0" else "getFloat64", vrs))
 
     def get_dict(self, names: Iterable[str]) -> dict[str, float]:
+        """``{name: value}`` for the named variables."""
         names = list(names)
         return dict(zip(names, self.get(*names)))
 
@@ -189,31 +192,38 @@ class FMUInstance:
         self.time = self._t_anchor + self._n * h
 
     def directional(self, unknowns: list[str], knowns: list[str], seed: list[float]) -> np.ndarray:
+        """Directional derivative d(unknowns) = J d(knowns), J = d unknowns / d knowns."""
         return np.array(self._call("getDirectionalDerivative", self._vrs(unknowns),
                                    self._vrs(knowns), list(seed)))
 
     # -- FMU state ---------------------------------------------------------------------
     def get_state(self):
+        """A copy of the FMU state, as ``(handle, time)``; free it with :meth:`free_state`."""
         return (self._call("getFMUstate" if self.fmi_version == "2.0" else "getFMUState"), self.time)
 
     def set_state(self, state) -> None:
+        """Restore a state from :meth:`get_state` or :meth:`deserialize`."""
         handle, t = state
         self._call("setFMUstate" if self.fmi_version == "2.0" else "setFMUState", handle)
         self._anchor(t)
 
     def free_state(self, state) -> None:
+        """Release a state from :meth:`get_state` or :meth:`deserialize`."""
         self._call("freeFMUstate" if self.fmi_version == "2.0" else "freeFMUState", state[0])
 
     def serialize(self, state) -> bytes:
+        """The bytes of a state (restorable in another instance of the same FMU)."""
         return bytes(self._call("serializeFMUstate" if self.fmi_version == "2.0"
                                 else "serializeFMUState", state[0]))
 
     def deserialize(self, data: bytes, time: float):
+        """A state from :meth:`serialize`'s bytes, at ``time``."""
         name = "deSerializeFMUstate" if self.fmi_version == "2.0" else "deserializeFMUState"
         return (self._call(name, data), time)
 
     # -- end ---------------------------------------------------------------------------
     def close(self) -> None:
+        """Terminate and free the instance and remove its extracted files."""
         if self._fmu is not None:
             try:
                 self._fmu.terminate()

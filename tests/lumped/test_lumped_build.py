@@ -158,3 +158,18 @@ def test_cli_build_fmus(tmp_path):
     manifest = json.loads((tmp_path / "manifest.json").read_text())
     assert len(manifest["fmus"]) == 2 * len(MODELS)
     assert all((tmp_path / e["file"]).is_file() for e in manifest["fmus"])
+
+
+def test_parameter_sets_are_checked_against_their_model():
+    from cosim.lumped.build import check_parameter_sets
+    from cosim.lumped.fallback import liver
+
+    model = liver()
+    good = {"base": model.class_name, "parameters": {"M": 1.5}}
+    check_parameter_sets({"Good": good}, {model.class_name: model})
+    with pytest.raises(BuildError, match="Bad: invalid for Cosim.Organs.Liver: M_1 \\+ M_2"):
+        check_parameter_sets({"Bad": {"base": model.class_name, "parameters": {"M": 2.0}}},
+                             {model.class_name: model})
+    with pytest.raises(BuildError, match="Neg: parameter R_l = -1.0 is outside"):
+        check_parameter_sets({"Neg": {"base": model.class_name, "parameters": {"R_l": -1.0}}},
+                             {model.class_name: model})

@@ -4,6 +4,10 @@ Used by the tests and usable by the co-simulation master: variables are addresse
 the FMU's log messages are collected in :attr:`FMUInstance.messages`, and a failed FMI call
 raises :class:`FMUError` carrying those messages. The FMU is extracted once into a private
 temporary folder that :meth:`FMUInstance.close` removes.
+
+Each call goes through fmpy's Python layer (a few microseconds); a co-simulation hot loop
+should call the FMI functions through preallocated ctypes buffers instead, as
+:mod:`cosim.lumped.benchmark` does (about 1-2 us per step).
 """
 from __future__ import annotations
 

@@ -111,6 +111,18 @@ def package_hash(mo_root: Path, top: str) -> str:
     return h.hexdigest()
 
 
+def fmu_file(class_name: str, fmi_version: str = "2.0", fmu_dir: Path | None = None) -> Path:
+    """Path of the built FMU of ``class_name`` (e.g. ``Cosim.Organs.Liver``) for FMI 2.0 or
+    3.0 in ``fmu_dir`` (default: the repository's ``fmus/``); raises if it is not built."""
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"fmi_version must be one of {FMI_VERSIONS}, not {fmi_version!r}")
+    folder = Path(fmu_dir) if fmu_dir is not None else repo_root() / "fmus"
+    path = folder / f"fmi{fmi_version[0]}" / (class_name.replace(".", "_") + ".fmu")
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist: run `cosim build-fmus`")
+    return path
+
+
 def load_model(class_name: str, mo_root: Path, log: Callable[[str], None] = print) -> LumpedModel:
     """The symbolic model of ``class_name``: translated, or the Python fallback if that fails."""
     try:

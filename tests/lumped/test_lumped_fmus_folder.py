@@ -25,3 +25,14 @@ def test_fmus_folder_matches_manifest_and_sources():
             f"{src} changed since fmus/ was built: run `cosim build-fmus`"
     assert manifest["modelica_packages_sha256"]["Cosim"] == package_hash(repo_root() / "modelica",
                                                                           "Cosim")
+
+
+def test_fmu_file_finds_the_built_fmus():
+    from cosim.lumped.build import fmu_file
+
+    assert fmu_file("Cosim.Organs.Liver").name == "Cosim_Organs_Liver.fmu"
+    assert fmu_file("Cosim.Organs.Liver", "3.0").parent.name == "fmi3"
+    with pytest.raises(FileNotFoundError, match="cosim build-fmus"):
+        fmu_file("Cosim.Organs.Spleen")
+    with pytest.raises(ValueError):
+        fmu_file("Cosim.Organs.Liver", "1.0")

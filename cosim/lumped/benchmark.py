@@ -21,7 +21,7 @@ N_STEPS = 20_000
 def step_cost(path: Path, n: int = N_STEPS) -> tuple[float, float]:
     """(seconds per doStep, seconds per set-input/doStep/get-output cycle)."""
     md = read_model_description(str(path))
-    unzip = extract(str(path))
+    unzip = extract(str(path))  # removed in the finally clause
     try:
         fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
                         modelIdentifier=md.coSimulation.modelIdentifier)

@@ -73,13 +73,13 @@ def test_wrong_value_reference_is_an_error(fmu_path, version):
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_calls_in_the_wrong_state_are_errors(fmu_path, version):
+def test_calls_in_the_wrong_state_are_errors(fmu_path, version, tmp_path):
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
 
     path = fmu_path(RCR, version)
     md = read_model_description(str(path))
-    unzip = extract(str(path))
+    unzip = extract(str(path), unzipdir=str(tmp_path / "fmu"))
     messages = []
     if version == "2.0":
         from fmpy.fmi2 import FMU2Slave
@@ -121,18 +121,15 @@ def test_calls_in_the_wrong_state_are_errors(fmu_path, version):
             fmu.doStep(0.0, 1e-3)
         fmu.freeInstance()
         assert any(b"must not be called in" in m for m in messages)
-    import shutil
-
-    shutil.rmtree(unzip, ignore_errors=True)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_wrong_guid_is_refused(fmu_path, version):
+def test_wrong_guid_is_refused(fmu_path, version, tmp_path):
     from fmpy import extract, read_model_description
 
     path = fmu_path(RCR, version)
     md = read_model_description(str(path))
-    unzip = extract(str(path))
+    unzip = extract(str(path), unzipdir=str(tmp_path / "fmu"))
     if version == "2.0":
         from fmpy.fmi2 import FMU2Slave as Slave
     else:
@@ -145,20 +142,16 @@ def test_wrong_guid_is_refused(fmu_path, version):
         else:
             fmu.instantiate(logMessage=lambda *a: None)
     fmu.freeLibrary()
-    import shutil
-
-    shutil.rmtree(unzip, ignore_errors=True)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
-def test_null_or_foreign_instance_pointer_is_an_error(fmu_path, version):
+def test_null_or_foreign_instance_pointer_is_an_error(fmu_path, version, tmp_path):
     """Calls with a NULL or a non-instance pointer return an error status."""
     import ctypes
-    import shutil
 
     from fmpy import extract
 
-    unzip = extract(str(fmu_path(RCR, version)))
+    unzip = extract(str(fmu_path(RCR, version)), unzipdir=str(tmp_path / "fmu"))
     platform = "linux64" if version == "2.0" else "x86_64-linux"
     lib = ctypes.CDLL(f"{unzip}/binaries/{platform}/Cosim_Terminals_RCR.so")
     prefix = "fmi2" if version == "2.0" else "fmi3"
@@ -172,4 +165,3 @@ def test_null_or_foreign_instance_pointer_is_an_error(fmu_path, version):
         vr, val = (ctypes.c_uint32 * 1)(1), (ctypes.c_double * 1)()
         args = (ptr, vr, ctypes.c_size_t(1), val) + (() if version == "2.0" else (ctypes.c_size_t(1),))
         assert get(*args) == 3
-    shutil.rmtree(unzip, ignore_errors=True)

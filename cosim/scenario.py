@@ -91,15 +91,29 @@ class GaussianWaveform(Strict):
 
 
 class GaussianParams(Strict):
-    amplitude: float
+    amplitude: Union[float, str]
     center: Time
     width: Time = Field(description="standard deviation sigma [s]")
-    baseline: float = 0.0
+    baseline: Union[float, str] = 0.0
 
 
 GaussianWaveform.model_rebuild()
 
-WaveformSpec = Union[float, str, TableWaveform, GaussianWaveform]
+
+class PaperCycleParams(Strict):
+    period: Time
+    peak: Union[float, str]
+    lowest: Union[float, str] = 0.0
+
+
+class PaperCycleWaveform(Strict):
+    """The paper's cardiac-cycle shape (section "Algorithm on liver parameters"): zero until
+    0.15 T, linear rise to ``peak`` at 0.25 T, linear fall to ``lowest`` at 0.42 T, back to zero
+    at 0.45 T, zero to the end of the cycle."""
+    paper_cycle: PaperCycleParams
+
+
+WaveformSpec = Union[float, str, TableWaveform, GaussianWaveform, PaperCycleWaveform]
 
 
 class _EndBase(Strict):
@@ -298,8 +312,18 @@ class Scenario:
             tscale = to_si(f"1 {w.time_unit}", "s", key=f"{key}.time_unit")
             del registry
             return bc.PeriodicTable.from_file(path, scale=scale, time_scale=tscale)
+        if isinstance(w, PaperCycleWaveform):
+            c = w.paper_cycle
+            if not c.period > 0:
+                raise self._err("must be positive", f"{key}.paper_cycle.period", c.period)
+            peak = to_si(c.peak, unit, key=f"{key}.paper_cycle.peak", source=str(self.path))
+            low = to_si(c.lowest, unit, key=f"{key}.paper_cycle.lowest", source=str(self.path))
+            knots = np.array([0.0, 0.15, 0.25, 0.42, 0.45, 1.0]) * c.period
+            return bc.PeriodicTable(knots, [0.0, 0.0, peak, low, 0.0, 0.0],
+                                    source=f"paper_cycle({key})")
         g = w.gaussian
-        amp, base = to_si(g.amplitude, unit), to_si(g.baseline, unit)
+        amp = to_si(g.amplitude, unit, key=f"{key}.gaussian.amplitude", source=str(self.path))
+        base = to_si(g.baseline, unit, key=f"{key}.gaussian.baseline", source=str(self.path))
         return bc.FunctionWaveform(
             lambda t: base + amp * np.exp(-0.5 * ((t - g.center) / g.width) ** 2),
             name=f"gaussian({key})")
@@ -429,13 +453,15 @@ def _clean(loc) -> tuple:
     for part in loc:
         if isinstance(part, str) and ("[" in part or part in _UNION_TAGS):
             continue
-        if out and out[-1] in ("inlet", "outlet") and part in _END_BY_TYPE:
+        if part in _END_BY_TYPE and out and (out[-1] in ("inlet", "outlet")
+                                             or (len(out) >= 2 and out[-2] == "nodes")):
             continue
         out.append(part)
     return tuple(out)
 
 
-_UNION_TAGS = {"float", "str", "int", "bool", "TableWaveform", "GaussianWaveform"}
+_UNION_TAGS = {"float", "str", "int", "bool", "TableWaveform", "GaussianWaveform",
+               "PaperCycleWaveform"}
 
 
 def _key(loc) -> str:

@@ -144,3 +144,93 @@ def test_units_are_converted_at_the_edge():
     assert to_si("2 ml/s", "m^3/s") == pytest.approx(2e-6)
     with pytest.raises(InputError, match="wrong unit"):
         to_si("2 s", "m")
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "scenarios" / "openbf").rglob("*.yaml")))
+def test_shipped_openbf_networks_load(path):
+    scen = scenario.load(path)
+    assert scen.network.vessels and scen.stop.metric == "rms_mmHg"
+
+
+NETWORK = {
+    "name": "net",
+    "vessels": [
+        {"name": "p", "from": "in", "to": "j", "length": "5 cm", "radius": "3 mm",
+         "beta": "2e7 Pa/m", "dx": "2.5 mm"},
+        {"name": "d1", "from": "j", "to": "o1", "length": "5 cm", "radius": "2 mm",
+         "beta": "3e7 Pa/m", "dx": "2.5 mm"},
+        {"name": "d2", "from": "j", "to": "o2", "length": "5 cm", "radius": "2 mm",
+         "beta": "3e7 Pa/m", "dx": "2.5 mm"}],
+    "nodes": {"in": {"type": "flow", "flow": {"table": "q.csv", "unit": "ml/s"}},
+              "o1": {"type": "rcr", "R_p": "1 mmHg*s/ml", "R_d": "8 mmHg*s/ml", "C": "0.01 ml/mmHg"},
+              "o2": {"type": "resistance", "R": "9 mmHg*s/ml"}},
+    "probes": [{"name": "d1mid", "vessel": "d1", "x": "2.5 cm"}],
+    "run": {"cycles": 1, "sample_interval": "2 ms"},
+}
+
+
+def test_network_scenario_runs(tmp_path):
+    out = tmp_path / "out"
+    assert main(["run", str(write(tmp_path, NETWORK)), "--out", str(out), "--quiet"]) == 0
+    for v in ("p", "d1", "d2"):
+        assert (out / f"{v}_Q.csv").exists()
+    Q = {v: np.loadtxt(out / f"{v}_Q.csv", delimiter=",", skiprows=1) for v in ("p", "d1", "d2")}
+    # flow splits at the junction: Q_p(L) = Q_d1(0) + Q_d2(0), sample by sample
+    np.testing.assert_allclose(Q["p"][:, 5], Q["d1"][:, 1] + Q["d2"][:, 1], rtol=1e-9, atol=1e-14)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["network"] == {"vessels": 3, "junctions": 1, "cells": 60}
+
+
+@pytest.mark.parametrize("mutate,expect", [
+    (lambda d: d["nodes"].pop("o2"), ["node 'o2' has no condition", "d2"]),
+    (lambda d: (d["vessels"][2].update({"from": "x"}), d["nodes"].update(x={"type": "closed"})),
+     ["vessel 'd2' is not connected"]),
+    (lambda d: d["nodes"].update(j={"type": "closed"}), ["junction", "takes no condition"]),
+    (lambda d: d["vessels"][1].pop("to"), ["vessels[1].to", "missing"]),
+    (lambda d: d["probes"][0].pop("vessel"), ["probes[0].vessel", "must name its vessel"]),
+    (lambda d: d["nodes"]["o1"].update(type="wk3"), ["nodes.o1.type", "allowed"]),
+])
+def test_bad_network_scenarios(tmp_path, capsys, mutate, expect):
+    data = yaml.safe_load(yaml.safe_dump(NETWORK))
+    mutate(data)
+    assert main(["run", str(write(tmp_path, data)), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    for e in expect:
+        assert e in err, err
+
+
+def _openbf(tmp_path, vessel_extra=None, top_extra=None):
+    (tmp_path / "x_inlet.dat").write_text("0 1e-6\n0.5 3e-6\n1.0 1e-6\n")
+    v = {"label": "a", "sn": 1, "tn": 2, "L": 0.05, "E": "400.0e3", "R0": 0.003,
+         "R1": 1e8, "R2": 1e9, "Cc": 1e-10}
+    v.update(vessel_extra or {})
+    v = {k: val for k, val in v.items() if val is not None}
+    d = {"project_name": "x", "blood": {"rho": 1060.0, "mu": 4e-3},
+         "solver": {"Ccfl": 0.9, "cycles": 3, "jump": 100, "convergence_tolerance": 1.0},
+         "network": [v]}
+    d.update(top_extra or {})
+    p = tmp_path / "x.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return p
+
+
+def test_openbf_file_details(tmp_path):
+    from cosim.openbf import load as load_openbf
+    scen = load_openbf(_openbf(tmp_path, {"gamma profile": 9, "M": 3}))
+    v = scen.vessels[0]
+    assert v.n_cells == 50                                # max(M, 5, ceil(1000 L))
+    assert any("gamma profile" in n and "gamma_profile" in n for n in scen.notes)
+    assert scen.friction["a"] == pytest.approx(8 * np.pi * 4e-3 / 1060)   # default profile 2
+    h0 = 0.003 * (0.2802 * np.exp(-505.3 * 0.003) + 0.1324 * np.exp(-11.14 * 0.003))
+    beta = 4 / 3 * np.sqrt(np.pi) * 4e5 * h0 / (np.pi * 0.003**2)
+    assert v.law.k[0] == pytest.approx(beta)
+    scen = load_openbf(_openbf(tmp_path, {"R2": None}))
+    assert any("R2 = R1 - rho c0/A0" in n for n in scen.notes)
+
+
+def test_openbf_unsupported_key_is_an_error(tmp_path, capsys):
+    p = _openbf(tmp_path, {"inlet_impedance_matching": True})
+    assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "inlet_impedance_matching" in err and "not supported" in err

@@ -10,6 +10,7 @@ Sets (see docs/organ-models.md for the values and their sources):
 - ``LiverPhysiological``: adult physiological values, the defaults of ``Cosim.Organs.Liver``.
 - ``LiverPaper``: the paper's values; its ``C_l`` is the printed 1.5 cm^5/dyn, about
   2000 ml/mmHg, which is implausible (ERRATA item 13) and kept only for reproduction.
+- ``RCRPaperHepaticArtery``: the paper's RCR rules for the hepatic-artery terminal.
 """
 from __future__ import annotations
 

@@ -46,6 +46,10 @@ def test_parameter_sets(fmu_dir, fmu_path):
     assert paper.base == physio.base == "Cosim.Organs.Liver"
     assert paper.parameters["C_l"] == 1.0e-5  # 1.5 cm^5/dyn total for 1.5 kg (ERRATA 13)
     assert physio.parameters["C_l"] * physio.parameters["M"] == pytest.approx(1.125e-8)
+    rcr = parameter_sets.get("RCRPaperHepaticArtery", fmu_dir)
+    assert rcr.base == "Cosim.Terminals.RCR"
+    assert rcr.parameters["C"] == 4.0e-10  # 4e-5 cm^5/dyn
+    assert rcr.parameters["R_p"] == pytest.approx(0.1 * (rcr.parameters["R_p"] + rcr.parameters["R_d"]))
     with pytest.raises(KeyError, match="known"):
         parameter_sets.get("NoSuchSet", fmu_dir)
     # the paper's set runs; its time constant C_l M / G is about 35 s (implausible)

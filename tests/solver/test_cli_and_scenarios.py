@@ -225,7 +225,7 @@ def test_openbf_file_details(tmp_path):
     h0 = 0.003 * (0.2802 * np.exp(-505.3 * 0.003) + 0.1324 * np.exp(-11.14 * 0.003))
     beta = 4 / 3 * np.sqrt(np.pi) * 4e5 * h0 / (np.pi * 0.003**2)
     assert v.law.k[0] == pytest.approx(beta)
-    scen = load_openbf(_openbf(tmp_path, {"R2": None}))
+    scen = load_openbf(_openbf(tmp_path, {"R2": None, "R1": 1e9}))
     assert any("R2 = R1 - rho c0/A0" in n for n in scen.notes)
 
 

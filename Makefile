@@ -12,10 +12,11 @@ STAMP  := $(VENV)/.installed
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
-	@# ecospy (the "other tool" that runs our FMUs in the tests) needs Intel TBB at run time
-	@dpkg -s libtbb12 >/dev/null 2>&1 || { \
+	@# gcc compiles the FMUs' C sources; ecospy (the "other tool" that runs our FMUs in the
+	@# tests) needs Intel TBB at run time
+	@{ command -v gcc >/dev/null && dpkg -s libtbb12 >/dev/null 2>&1; } || { \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
-	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq libtbb12 >/dev/null; }
+	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq gcc libtbb12 >/dev/null; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[test]'

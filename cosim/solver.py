@@ -114,8 +114,8 @@ class NetworkSolver:
                 faces[i][3][1:v.n_cells] = True
         self.fA0, self.fK, self.fP0 = (np.concatenate([f[k] for f in faces]) for k in range(3))
         self.fgen = np.concatenate([f[3] for f in faces])
-        self.fast = np.array([order == 1 and v.g_sin == 0.0 and not f[3].any()
-                              and not self.periodic[i]
+        # uniform, horizontal vessels take the fused kernels (same numbers, tested)
+        self.fast = np.array([v.g_sin == 0.0 and not f[3].any() and not self.periodic[i]
                               for i, (v, f) in enumerate(zip(vessels, faces))], dtype=np.bool_)
         jptr, jend = [0], []
         for j in network.junctions:

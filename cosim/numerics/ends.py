@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from cosim._jit import njit
 
 from cosim.numerics.codes import (
     END_AREA, END_FLOW, END_NONREFLECTING, END_PRESSURE, END_RCR, END_REFLECTION, END_RESISTANCE,

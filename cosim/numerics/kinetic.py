@@ -29,9 +29,10 @@ and opposite fluxes, and stays at rest to round-off, for both tube laws. Gravity
 way: edge pressures are shifted hydrostatically from the cell centre to the face, and in-cell the
 centred term ``Pi(A(p - rho g dz/2)) - Pi(A(p + rho g dz/2))`` balances it exactly at rest.
 
-**Second order** (MUSCL-Hancock-free variant): slopes of the head ``p + rho g z`` and of ``u``,
-limited (minmod or monotonised central); edge areas by the linearisation
-``A_edge = A + (p_edge - p) / (dp/dA)`` (exact at rest, second-order accurate otherwise); the
+**Second order**: slopes of the head ``p + rho g z`` and of ``u``, limited (minmod or
+monotonised central); edge areas from the edge pressures, exactly for arteries
+(``sqrt(A_edge) = sqrt(A) + (p_edge - p)/beta``) and by the linearisation
+``A_edge = A + (p_edge - p) / (dp/dA)`` for veins (exact at rest, second order otherwise); the
 two-stage Heun (SSP-RK2) integrator is in :mod:`cosim.numerics.stepper`. Cells next to a vessel
 end use zero slopes. Tube-law parameters are piecewise constant per cell, so a continuously
 tapered vessel is represented to first order in its geometry.
@@ -45,13 +46,13 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from cosim._jit import njit
 
 from cosim.numerics.codes import (
     FAIL_AREA, FAIL_EDGE, LIMITER_MC, OK,
 )
 from cosim.physics.tube_laws import (
-    area, area_in_range, dp_dA, pressure, pressure_integral,
+    area, area_in_range, dp_dA, edge_area, gamma2, pressure, pressure_integral,
 )
 
 SQRT3 = math.sqrt(3.0)
@@ -63,19 +64,26 @@ SCRATCH_ROWS = 17
 
 
 @njit(cache=True, inline="always")
-def half_fluxes(A, u, g2):
-    """The kinetic half-fluxes (U1, U2, V1, V2) of a state (A [m^2], u [m/s], gamma^2 [m^2/s^2])."""
-    if A <= 0.0 or g2 <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0
-    s = math.sqrt(3.0 * g2)
+def half_fluxes_s(A, u, s):
+    """The kinetic half-fluxes (U1, U2, V1, V2) of a state (A [m^2], u [m/s]) with
+    s = sqrt(3) gamma [m/s] > 0."""
     mp = max(0.0, u + s)
     mm = max(0.0, u - s)
     np_ = min(0.0, u + s)
     nm = min(0.0, u - s)
-    c1 = A / (4.0 * s)
-    c2 = A / (6.0 * s)
+    a_s = A / s
+    c1 = 0.25 * a_s
+    c2 = a_s / 6.0
     return (c1 * (mp * mp - mm * mm), c2 * (mp * mp * mp - mm * mm * mm),
             c1 * (np_ * np_ - nm * nm), c2 * (np_ * np_ * np_ - nm * nm * nm))
+
+
+@njit(cache=True, inline="always")
+def half_fluxes(A, u, g2):
+    """The kinetic half-fluxes (U1, U2, V1, V2) of a state (A [m^2], u [m/s], gamma^2 [m^2/s^2])."""
+    if A <= 0.0 or g2 <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    return half_fluxes_s(A, u, math.sqrt(3.0 * g2))
 
 
 @njit(cache=True, inline="always")
@@ -107,8 +115,7 @@ def max_wave_speed(A, Q, law, A0, K, rho):
     smax = 0.0
     for i in range(A.shape[0]):
         a = A[i]
-        g2 = pressure_integral(law, a, A0[i], K[i], rho) / a
-        sp = abs(Q[i] / a) + math.sqrt(3.0 * g2)
+        sp = abs(Q[i] / a) + math.sqrt(3.0 * gamma2(law, a, A0[i], K[i], rho))
         if sp > smax:
             smax = sp
     return smax
@@ -132,8 +139,7 @@ def edges(A, Q, law, A0, K, P0, rho, gsin, dx, order, limiter, periodic, S):
         S[S_U, i] = u
         S[S_P, i] = pressure(law, a, A0[i], K[i], P0[i])
         S[S_DPA, i] = dp_dA(law, a, A0[i], K[i])
-        g2 = pressure_integral(law, a, A0[i], K[i], rho) / a
-        sp = abs(u) + math.sqrt(3.0 * g2)
+        sp = abs(u) + math.sqrt(3.0 * gamma2(law, a, A0[i], K[i], rho))
         if sp > smax:
             smax = sp
     hyd = 0.5 * rho * gsin * dx  # head difference centre -> face from gravity [Pa]
@@ -152,8 +158,8 @@ def edges(A, Q, law, A0, K, P0, rho, gsin, dx, order, limiter, periodic, S):
         pl = p - 0.5 * sh + hyd
         S[S_PR, i] = pr
         S[S_PL, i] = pl
-        ar = A[i] + (pr - p) / S[S_DPA, i]
-        al = A[i] + (pl - p) / S[S_DPA, i]
+        ar = edge_area(law, A[i], 0.5 * sh - hyd, S[S_DPA, i], K[i])
+        al = edge_area(law, A[i], hyd - 0.5 * sh, S[S_DPA, i], K[i])
         if not (ar > 0.0 and al > 0.0):
             return FAIL_EDGE, i, smax
         S[S_AR, i] = ar
@@ -161,8 +167,8 @@ def edges(A, Q, law, A0, K, P0, rho, gsin, dx, order, limiter, periodic, S):
         S[S_UR, i] = S[S_U, i] + 0.5 * su
         S[S_UL, i] = S[S_U, i] - 0.5 * su
         if gsin != 0.0:
-            ahr = A[i] - hyd / S[S_DPA, i]
-            ahl = A[i] + hyd / S[S_DPA, i]
+            ahr = edge_area(law, A[i], -hyd, S[S_DPA, i], K[i])
+            ahl = edge_area(law, A[i], hyd, S[S_DPA, i], K[i])
             S[S_SC, i] = (pressure_integral(law, ahr, A0[i], K[i], rho)
                           - pressure_integral(law, ahl, A0[i], K[i], rho))
         else:
@@ -196,8 +202,8 @@ def interior_fluxes(law, A0, K, fA0, fK, fP0, fgen, rho, periodic, S):
         else:
             am = S[S_AR, L]
             ap = S[S_AL, R]
-            fa, fq = kinetic_flux(am, S[S_UR, L], pressure_integral(law, am, A0[L], K[L], rho) / am,
-                                  ap, S[S_UL, R], pressure_integral(law, ap, A0[R], K[R], rho) / ap)
+            fa, fq = kinetic_flux(am, S[S_UR, L], gamma2(law, am, A0[L], K[L], rho),
+                                  ap, S[S_UL, R], gamma2(law, ap, A0[R], K[R], rho))
             S[S_FA, j] = fa
             S[S_FLQ, j] = fq
             S[S_FRQ, j] = fq
@@ -226,6 +232,129 @@ def assemble(Q, kf, dx, S, dA, dQ):
         dQ[i] = (-(S[S_FLQ, i + 1] - S[S_FRQ, i]) + S[S_SC, i]) / dx - kf * S[S_U, i]
 
 
+@njit(cache=True, inline="always")
+def _cell(law, a, q, A0, K, P0, rho):
+    """u, p, dp/dA and gamma^2 of a cell state."""
+    return (q / a, pressure(law, a, A0, K, P0), dp_dA(law, a, A0, K),
+            gamma2(law, a, A0, K, rho))
+
+
+@njit(cache=True)
+def rhs_second_order_uniform(A, Q, law, A0, K, P0, rho, kf, dx, limiter, fa_left, fq_left,
+                             fa_right, fq_right, dA, dQ):
+    """One stage of the second-order scheme on a uniform, horizontal vessel, fused.
+
+    The same equations as the general path (:func:`edges`, :func:`interior_fluxes`,
+    :func:`assemble`) when every face law equals the cell law, in one pass over a window of
+    three cells instead of scratch arrays. Returns (status, cell, max CFL speed).
+    """
+    n = A.shape[0]
+    a0, k0, p00 = A0[0], K[0], P0[0]
+    for i in range(n):
+        if not area_in_range(law, A[i], a0):
+            return FAIL_AREA, i, 0.0
+    smax = 0.0
+    uc, pc, dc, gc = _cell(law, A[0], Q[0], a0, k0, p00, rho)
+    un, pn, dn, gn = uc, pc, dc, gc
+    if n > 1:
+        un, pn, dn, gn = _cell(law, A[1], Q[1], a0, k0, p00, rho)
+    sh = su = 0.0                       # slopes of the current cell (zero at the vessel ends)
+    fa_prev, fq_prev = fa_left, fq_left
+    for i in range(n):
+        sp = abs(uc) + math.sqrt(3.0 * gc)
+        if sp > smax:
+            smax = sp
+        u2, p2, d2, g2 = un, pn, dn, gn
+        if i < n - 1:
+            ar = edge_area(law, A[i], 0.5 * sh, dc, k0)
+            if not ar > 0.0:
+                return FAIL_EDGE, i, smax
+            U1, U2, _, _ = half_fluxes(ar, uc + 0.5 * su, gamma2(law, ar, a0, k0, rho))
+            shn = sun = 0.0
+            if i + 1 < n - 1:
+                u2, p2, d2, g2 = _cell(law, A[i + 2], Q[i + 2], a0, k0, p00, rho)
+                shn = _limit(pn - pc, p2 - pn, limiter)
+                sun = _limit(un - uc, u2 - un, limiter)
+            al = edge_area(law, A[i + 1], -0.5 * shn, dn, k0)
+            if not al > 0.0:
+                return FAIL_EDGE, i + 1, smax
+            _, _, V1, V2 = half_fluxes(al, un - 0.5 * sun, gamma2(law, al, a0, k0, rho))
+            fa_next, fq_next = U1 + V1, U2 + V2
+        else:
+            fa_next, fq_next = fa_right, fq_right
+            shn = sun = 0.0
+        dA[i] = -(fa_next - fa_prev) / dx
+        dQ[i] = -(fq_next - fq_prev) / dx - kf * uc
+        fa_prev, fq_prev = fa_next, fq_next
+        uc, pc, dc, gc = un, pn, dn, gn
+        un, pn, dn, gn = u2, p2, d2, g2
+        sh, su = shn, sun
+    return OK, -1, smax
+
+
+@njit(cache=True)
+def rhs_second_order_uniform_artery(A, Q, A0, K, P0, rho, kf, dx, limiter, fa_left, fq_left,
+                                    fa_right, fq_right, dA, dQ):
+    """:func:`rhs_second_order_uniform` for an artery, in terms of ``r = sqrt(A)``.
+
+    With ``p = P0 + beta (r - r0)``: ``r_edge = r + (p_edge - p)/beta`` and
+    ``sqrt(3) gamma = sqrt(beta r / rho)``, so each edge costs one square root and one division.
+    Same equations as the general path; tested against it.
+    """
+    n = A.shape[0]
+    beta = K[0]
+    inv_beta = 1.0 / beta
+    r0 = math.sqrt(A0[0])
+    p0 = P0[0]
+    b_rho = beta / rho
+    for i in range(n):
+        if not (A[i] > 0.0):
+            return FAIL_AREA, i, 0.0
+    smax = 0.0
+    rc = math.sqrt(A[0])
+    uc = Q[0] / A[0]
+    pc = p0 + beta * (rc - r0)
+    rn, un, pn = rc, uc, pc
+    if n > 1:
+        rn = math.sqrt(A[1])
+        un = Q[1] / A[1]
+        pn = p0 + beta * (rn - r0)
+    sh = su = 0.0
+    fa_prev, fq_prev = fa_left, fq_left
+    for i in range(n):
+        sp = abs(uc) + math.sqrt(b_rho * rc)
+        if sp > smax:
+            smax = sp
+        r2, u2, p2 = rn, un, pn
+        if i < n - 1:
+            rr = rc + 0.5 * sh * inv_beta
+            if not rr > 0.0:
+                return FAIL_EDGE, i, smax
+            U1, U2, _, _ = half_fluxes_s(rr * rr, uc + 0.5 * su, math.sqrt(b_rho * rr))
+            shn = sun = 0.0
+            if i + 1 < n - 1:
+                r2 = math.sqrt(A[i + 2])
+                u2 = Q[i + 2] / A[i + 2]
+                p2 = p0 + beta * (r2 - r0)
+                shn = _limit(pn - pc, p2 - pn, limiter)
+                sun = _limit(un - uc, u2 - un, limiter)
+            rl = rn - 0.5 * shn * inv_beta
+            if not rl > 0.0:
+                return FAIL_EDGE, i + 1, smax
+            _, _, V1, V2 = half_fluxes_s(rl * rl, un - 0.5 * sun, math.sqrt(b_rho * rl))
+            fa_next, fq_next = U1 + V1, U2 + V2
+        else:
+            fa_next, fq_next = fa_right, fq_right
+            shn = sun = 0.0
+        dA[i] = -(fa_next - fa_prev) / dx
+        dQ[i] = -(fq_next - fq_prev) / dx - kf * uc
+        fa_prev, fq_prev = fa_next, fq_next
+        rc, uc, pc = rn, un, pn
+        rn, un, pn = r2, u2, p2
+        sh, su = shn, sun
+    return OK, -1, smax
+
+
 @njit(cache=True)
 def rhs_first_order_uniform(A, Q, law, A0, K, rho, kf, dx, fa_left, fq_left, fa_right, fq_right,
                             dA, dQ):
@@ -242,7 +371,7 @@ def rhs_first_order_uniform(A, Q, law, A0, K, rho, kf, dx, fa_left, fq_left, fa_
     if not area_in_range(law, a, A0[0]):
         return FAIL_AREA, 0, smax
     u = Q[0] / a
-    g2 = pressure_integral(law, a, A0[0], K[0], rho) / a
+    g2 = gamma2(law, a, A0[0], K[0], rho)
     U1, U2, V1, V2 = half_fluxes(a, u, g2)
     for i in range(n):
         sp = abs(u) + math.sqrt(3.0 * g2)
@@ -253,7 +382,7 @@ def rhs_first_order_uniform(A, Q, law, A0, K, rho, kf, dx, fa_left, fq_left, fa_
             if not area_in_range(law, an, A0[i + 1]):
                 return FAIL_AREA, i + 1, smax
             un = Q[i + 1] / an
-            g2n = pressure_integral(law, an, A0[i + 1], K[i + 1], rho) / an
+            g2n = gamma2(law, an, A0[i + 1], K[i + 1], rho)
             U1n, U2n, V1n, V2n = half_fluxes(an, un, g2n)
             fa = U1 + V1n
             fq = U2 + V2n

@@ -37,13 +37,28 @@ def tube_pi(law, A, A0, k, rho):
     return k * A0 / rho * (10 / 11 * a**11 - 3 / np.sqrt(a) - shift)
 
 
+def tube_gamma2(law, A, A0, k, rho):
+    """gamma^2 = Pi/A."""
+    if law == ARTERY:
+        return k * np.sqrt(A) / (3 * rho)
+    return tube_pi(law, A, A0, k, rho) / A
+
+
+def tube_edge_area(law, A, dp, dpa, k):
+    """Area at p + dp in the cell: exact for arteries, linearised for veins."""
+    if law == ARTERY:
+        r = np.sqrt(A) + dp / k
+        return np.where(r > 0, r * r, 0.0)
+    return A + dp / dpa
+
+
 def half_fluxes(A, u, g2):
     """Kinetic half-fluxes U1, U2 (right-going) and V1, V2 (left-going), `eq:define_UV`."""
     ok = (A > 0) & (g2 > 0)
     s = np.sqrt(3 * np.where(ok, g2, 1.0))
     mp, mm = np.maximum(0, u + s), np.maximum(0, u - s)
     np_, nm = np.minimum(0, u + s), np.minimum(0, u - s)
-    c1, c2 = A / (4 * s), A / (6 * s)
+    c1, c2 = A / s / 4, A / s / 6
     out = (c1 * (mp**2 - mm**2), c2 * (mp**3 - mm**3), c1 * (np_**2 - nm**2), c2 * (np_**3 - nm**3))
     return tuple(np.where(ok, o, 0.0) for o in out)
 
@@ -81,9 +96,11 @@ def rhs(A, Q, law, A0, k, P0, faces, rho, kf, gsin, dx, order, limiter, periodic
             sh[[0, -1]] = 0.0
             su[[0, -1]] = 0.0
     pR, pL = p + sh / 2 - hyd, p - sh / 2 + hyd
-    AR, AL = A + (pR - p) / dpa, A + (pL - p) / dpa
+    AR = tube_edge_area(law, A, sh / 2 - hyd, dpa, k)
+    AL = tube_edge_area(law, A, hyd - sh / 2, dpa, k)
     uR, uL = u + su / 2, u - su / 2
-    Sc = tube_pi(law, A - hyd / dpa, A0, k, rho) - tube_pi(law, A + hyd / dpa, A0, k, rho)
+    Sc = (tube_pi(law, tube_edge_area(law, A, -hyd, dpa, k), A0, k, rho)
+          - tube_pi(law, tube_edge_area(law, A, hyd, dpa, k), A0, k, rho))
     fA0, fk, fP0, fgen = faces
     j = np.arange(0 if periodic else 1, n)          # faces with a cell on each side
     Lc, Rc = (j - 1) % n, j
@@ -91,8 +108,10 @@ def rhs(A, Q, law, A0, k, P0, faces, rho, kf, gsin, dx, order, limiter, periodic
     ap = np.where(fgen[j], np.vectorize(area)(law, pL[Rc], fA0[j], fk[j], fP0[j]), AL[Rc])
     pim = np.where(fgen[j], tube_pi(law, am, fA0[j], fk[j], rho), tube_pi(law, am, A0[Lc], k[Lc], rho))
     pip = np.where(fgen[j], tube_pi(law, ap, fA0[j], fk[j], rho), tube_pi(law, ap, A0[Rc], k[Rc], rho))
-    U1, U2, _, _ = half_fluxes(am, uR[Lc], pim / am)
-    _, _, V1, V2 = half_fluxes(ap, uL[Rc], pip / ap)
+    g2m = np.where(fgen[j], pim / am, tube_gamma2(law, am, A0[Lc], k[Lc], rho))
+    g2p = np.where(fgen[j], pip / ap, tube_gamma2(law, ap, A0[Rc], k[Rc], rho))
+    U1, U2, _, _ = half_fluxes(am, uR[Lc], g2m)
+    _, _, V1, V2 = half_fluxes(ap, uL[Rc], g2p)
     FA = np.zeros(n + 1)
     FLQ = np.zeros(n + 1)
     FRQ = np.zeros(n + 1)

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from cosim._jit import njit
 
 from cosim.numerics.codes import (
     DIAG_COURANT, DIAG_JUNCTION, DIAG_NEWTON, DIAG_NEWTON_MAX, END_JUNCTION, END_PERIODIC,
@@ -36,9 +36,10 @@ from cosim.numerics.ends import commit_end, end_state
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.kinetic import (
     S_AL, S_AR, S_FA, S_UL, S_UR, assemble, boundary_face_flux, edges, interior_fluxes,
-    pressure_integral, rhs_first_order_uniform,
+    pressure_integral, rhs_first_order_uniform, rhs_second_order_uniform,
+    rhs_second_order_uniform_artery,
 )
-from cosim.physics.tube_laws import pressure
+from cosim.physics.tube_laws import ARTERY, pressure
 
 
 @njit(cache=True)
@@ -149,11 +150,20 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho,
         if fast[v]:
             fal = al * ul
             far = ar * ur
-            st, where, smax = rhs_first_order_uniform(
-                A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf[v], dx[v],
-                fal, fal * ul + pressure_integral(law[v], al, A0[lo], K[lo], rho),
-                far, far * ur + pressure_integral(law[v], ar, A0[hi - 1], K[hi - 1], rho),
-                dA[lo:hi], dQ[lo:hi])
+            fql = fal * ul + pressure_integral(law[v], al, A0[lo], K[lo], rho)
+            fqr = far * ur + pressure_integral(law[v], ar, A0[hi - 1], K[hi - 1], rho)
+            if order == 1:
+                st, where, smax = rhs_first_order_uniform(
+                    A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf[v], dx[v],
+                    fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
+            elif law[v] == ARTERY:
+                st, where, smax = rhs_second_order_uniform_artery(
+                    A[lo:hi], Q[lo:hi], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf[v], dx[v],
+                    limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
+            else:
+                st, where, smax = rhs_second_order_uniform(
+                    A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf[v],
+                    dx[v], limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             if st != OK:
                 return st, v, where, rate
             if smax / dx[v] > rate:

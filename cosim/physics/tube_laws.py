@@ -35,7 +35,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from cosim._jit import njit
 
 from cosim.errors import InputError
 from cosim.physics.vein_invariant import vein_J, vein_J_in_range
@@ -80,6 +80,24 @@ def pressure_integral(law, A, A0, k, rho):
         return k * A * math.sqrt(A) / (3.0 * rho)
     a = A / A0
     return k * A0 / rho * (10.0 / 11.0 * a**11 - 3.0 / math.sqrt(a) - _VEIN_PI_SHIFT)
+
+
+@njit(cache=True, inline="always")
+def gamma2(law, A, A0, k, rho):
+    """Kinetic gamma^2 = Pi(A)/A [m^2/s^2] (artery: beta sqrt(A) / (3 rho))."""
+    if law == ARTERY:
+        return k * math.sqrt(A) / (3.0 * rho)
+    return pressure_integral(law, A, A0, k, rho) / A
+
+
+@njit(cache=True, inline="always")
+def edge_area(law, A, dp, dpdA, k):
+    """Area at pressure p + dp in the same cell [m^2]: exact for arteries,
+    ``(sqrt(A) + dp/beta)^2``; for veins the linearisation ``A + dp / (dp/dA)``."""
+    if law == ARTERY:
+        r = math.sqrt(A) + dp / k
+        return r * r if r > 0.0 else 0.0
+    return A + dp / dpdA
 
 
 @njit(cache=True, inline="always")

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from cosim._jit import njit
 
 _H = 1.0e-3
 _J_MIN = int(math.floor(math.log(0.05) / _H))

@@ -78,21 +78,26 @@ def test_periodic_rhs_equals_numpy_twin(make):
 
 
 @pytest.mark.parametrize("make", [_artery, _vein])
-def test_fast_path_equals_general_path(make):
-    """The paper's first-order update on a uniform vessel: one-pass kernel == general kernel."""
+@pytest.mark.parametrize("order,limiter", [(1, "minmod"), (2, "minmod"), (2, "mc")])
+def test_fused_kernels_equal_general_path(make, order, limiter):
+    """Uniform vessels: the fused one-pass kernels (the paper's first-order update and the
+    second-order stage) give the general kernel's numbers."""
     v = make(varying=False)
     runs = []
     for fast in (True, False):
         s = VesselSolver(v, BLOOD, Flow(lambda t: 2e-5 * np.sin(20 * t) ** 2),
-                         RCR(1e7, 1e8, 1e-9), order=1)
+                         RCR(1e7, 1e8, 1e-9), order=order, limiter=limiter)
         assert s.fast[0]
         s.fast[0] = fast
         _perturbed(s, 3)
         s.advance(300)
         runs.append((s.A.copy(), s.Q.copy(), s.capacitor_pressures[1]))
-    np.testing.assert_allclose(runs[0][0], runs[1][0], rtol=1e-13)
-    np.testing.assert_allclose(runs[0][1], runs[1][1], rtol=0, atol=1e-12 * np.abs(runs[1][1]).max())
-    assert runs[0][2] == pytest.approx(runs[1][2], rel=1e-13)
+    # order 2: a limiter choosing between two slopes equal to the last bits can flip on a
+    # round-off difference of the compiled code, so agreement is to 1e-10 there
+    tol = 1e-13 if order == 1 else 1e-10
+    np.testing.assert_allclose(runs[0][0], runs[1][0], rtol=tol)
+    np.testing.assert_allclose(runs[0][1], runs[1][1], rtol=0, atol=tol * np.abs(runs[1][1]).max())
+    assert runs[0][2] == pytest.approx(runs[1][2], rel=tol)
 
 
 def test_twin_drives_same_trajectory():

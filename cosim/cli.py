@@ -57,6 +57,7 @@ def cmd_run(args) -> int:
         raise
     written = write_result(result, out, plots=scen.plots,
                            extra_summary={"scenario": str(scen.path), "scenario_name": scen.name,
+                                          "initial_state": scen.initial_state,
                                           "notes": scen.notes})
     if not args.quiet:
         print(f"{result.stop.reason}; wall time {result.wall_time:.2f} s", file=sys.stderr)

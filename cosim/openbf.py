@@ -24,6 +24,9 @@ here, and where cosim departs from openBF:
   cosim's artery law with ``beta = beta_o / sqrt(A0)``, ``P0 = Pext``.
 * junctions: cosim solves every node with continuity of total pressure (paper,
   `eq:vessel_bif_char`); openBF uses static pressure at bifurcations and confluences.
+* start: openBF starts at rest; cosim from the steady state under the mean inflow
+  (:mod:`cosim.initial_state`), unless a vessel sets ``initial_flow``. The periodic state is the
+  same; it is reached in fewer cycles.
 
 Keys that would change the result and that cosim does not implement (``inlet_impedance_matching:
 true``, ``visco-elastic: true``) are errors; keys without effect on the result (``to_save``,
@@ -138,6 +141,9 @@ class OpenBFScenario:
         self.stop = PeriodicState(self.period, tolerance=tol, max_cycles=max(cycles, 2),
                                   metric="rms_mmHg", probes=mids)
         self.plots = True
+        # openBF starts at rest; cosim starts from the mean-flow steady state (same periodic state,
+        # fewer cycles to reach it). Set to "rest" to start as openBF does.
+        self.initial_state = "rest" if init_q else "mean_flow"
 
     # -- building blocks ----------------------------------------------------------------------
     def _err(self, what, key, value=None, allowed=None):
@@ -256,9 +262,12 @@ class OpenBFScenario:
 
     # -- what the run needs ----------------------------------------------------------------------
     def solver(self) -> NetworkSolver:
+        from cosim.scenario import start
         cfl = min(self.ccfl, 0.9) * CFL_LIMIT[2]
-        return NetworkSolver(self.network, self.blood, order=2, limiter="mc", cfl=cfl,
-                             friction=self.friction, initial_flow=self.initial_flow or 0.0)
+        solver = NetworkSolver(self.network, self.blood, order=2, limiter="mc", cfl=cfl,
+                               friction=self.friction, initial_flow=self.initial_flow or 0.0)
+        start(solver, self.initial_state, self.period, self.notes)
+        return solver
 
     def probes(self) -> list[Probe]:
         return [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name)

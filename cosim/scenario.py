@@ -186,6 +186,7 @@ class PeriodicSpec(Strict):
 
 
 class RunSpec(Strict):
+    initial_state: Literal["mean_flow", "rest"] = "mean_flow"
     period: Optional[Time] = None
     t_end: Optional[Time] = None
     cycles: Optional[int] = Field(None, ge=1)
@@ -227,6 +228,7 @@ class Scenario:
         self.period = self._period()
         self.stop = self._stop()
         self.name = spec.name
+        self.initial_state = spec.run.initial_state
         self.sample_interval = spec.run.sample_interval
         self.plots = spec.output.plots
         self.notes: list[str] = []
@@ -375,8 +377,10 @@ class Scenario:
         friction = {v.name: Blood(self.blood.rho, self.blood.mu, spec.profile_order).K_f
                     for v, spec in zip(self.vessels, self.spec.vessels)
                     if spec.profile_order is not None}
-        return NetworkSolver(self.network, self.blood, order=n.order, limiter=n.limiter, dt=n.dt,
-                             cfl=n.cfl, friction=friction)
+        solver = NetworkSolver(self.network, self.blood, order=n.order, limiter=n.limiter,
+                               dt=n.dt, cfl=n.cfl, friction=friction)
+        start(solver, self.spec.run.initial_state, self.period, self.notes)
+        return solver
 
     def probes(self) -> list[Probe]:
         """x = 0, L/4, L/2, 3L/4, L of every vessel (``<vessel>@x0..4``), then the user's."""
@@ -396,6 +400,16 @@ class Scenario:
                                 p.x, f"0 <= x <= {L:g} m")
             user.append(Probe(p.name, p.x, vname))
         return std + user
+
+
+def start(solver: NetworkSolver, initial_state: str, period, notes: list[str]):
+    """Put the solver in its initial state: at rest, or the mean-flow steady state
+    (:mod:`cosim.initial_state`)."""
+    if initial_state == "mean_flow":
+        from cosim.initial_state import apply_mean_flow_state
+        if not apply_mean_flow_state(solver, period):
+            notes.append("initial_state mean_flow not available for these conditions; "
+                         "started at rest")
 
 
 def load(path: str | Path):

@@ -138,15 +138,7 @@ class NetworkSolver:
                 raise InputError("the initial pressure gives a non-positive area",
                                  source=f"vessel {v.name!r}", key="initial_pressure")
         self.Q = self._per_cell(initial_flow, "initial_flow")
-        rho = blood.rho
-        for e in range(2 * nv):
-            i, side = divmod(e, 2)
-            c = self.off[i] if side == 0 else self.off[i + 1] - 1
-            s = -1.0 if side == 0 else 1.0
-            u = self.Q[c] / self.A[c]
-            I = invariant_integral(self.law[i], self.A[c], self.A0[c], self.K[c], rho)
-            self.end_st[e, codes.ST_WIN] = u - s * I
-            self.end_st[e, codes.ST_WOUT] = u + s * I
+        self.reset_incoming_invariants()
         self._S = np.zeros((SCRATCH_ROWS, nc + nv))
         self._dA, self._dQ, self._A1, self._Q1 = (np.zeros(nc) for _ in range(4))
         self.endA, self.endU, self._eA, self._eU, self._qsum = (np.zeros(2 * nv) for _ in range(5))
@@ -170,6 +162,18 @@ class NetworkSolver:
             self._check_fixed_dt()
         else:
             self.dt = self.stable_dt()
+
+    def reset_incoming_invariants(self):
+        """Take the current state as the reference of non-reflecting and reflection ends."""
+        rho = self.blood.rho
+        for e in range(2 * len(self.network.vessels)):
+            i, side = divmod(e, 2)
+            c = self.off[i] if side == 0 else self.off[i + 1] - 1
+            s = -1.0 if side == 0 else 1.0
+            u = self.Q[c] / self.A[c]
+            I = invariant_integral(self.law[i], self.A[c], self.A0[c], self.K[c], rho)
+            self.end_st[e, codes.ST_WIN] = u - s * I
+            self.end_st[e, codes.ST_WOUT] = u + s * I
 
     def _per_cell(self, value, key) -> np.ndarray:
         nc = int(self.off[-1])

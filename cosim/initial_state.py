@@ -1,0 +1,140 @@
+"""A warm start: the network's steady state under its mean inflow.
+
+Starting at rest (``A = A0``, ``Q = 0``, capacitors at ``P_out``, as openBF and the paper do)
+costs several cardiac cycles of charging the terminal capacitors (their time constants
+``R_d C`` are of the order of a second). The periodic state does not depend on the start, so
+cosim starts, by default, from the steady solution under the *mean* of each prescribed inflow:
+
+* each vessel is a resistor for the mean flow, ``R_v = int rho K_f / A0^2 dx`` (Poiseuille-like
+  friction of the momentum equation; the convective term is neglected);
+* a terminal resistance or RCR is ``R`` (``R_p + R_d``) to ``P_out``; a non-reflecting end is the
+  characteristic impedance ``rho c0 / A0`` to the end's initial pressure; a closed end carries
+  no flow; a prescribed pressure fixes its node; a prescribed flow or velocity injects its mean;
+* the node pressures solve Kirchhoff's law (a linear system), and then every cell gets the
+  pressure interpolated along its vessel (``A = A(p)``) and its vessel's mean flow, and every RCR
+  capacitor its mean pressure ``P_out + Q R_d``.
+
+If a prescribed end's mean cannot be taken (a function without a period) the state stays at rest.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim.boundary_conditions import Constant
+from cosim.numerics import codes
+from cosim.solver import NetworkSolver
+
+
+def _mean(waveform, period: float | None) -> float | None:
+    if isinstance(waveform, Constant):
+        return float(waveform.value)
+    T = getattr(waveform, "period", None) or period
+    if T is None:
+        return None
+    t = np.linspace(0.0, T, 4001)
+    return float(np.trapezoid(waveform(t), t) / T)
+
+
+def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) -> bool:
+    """Set the solver's state to the mean-flow steady state. Returns False if it could not."""
+    net = solver.network
+    rho = solver.blood.rho
+    node_names = sorted({n for pair in net.nodes for n in pair})
+    index = {n: i for i, n in enumerate(node_names)}
+    N = len(node_names)
+    G = np.zeros((N, N))
+    b = np.zeros(N)
+    fixed: dict[int, float] = {}
+    R_v = []
+    for i, v in enumerate(net.vessels):
+        a0 = v.law.A0
+        kf = solver.kf[i]
+        R = float(np.sum(rho * kf / a0**2) * v.dx)
+        R = max(R, 1e-9 * rho * math.sqrt(float(v.law.k.mean())) / float(a0.mean()))
+        R_v.append(R)
+        a, c = index[net.nodes[i][0]], index[net.nodes[i][1]]
+        g = 1.0 / R
+        G[a, a] += g
+        G[c, c] += g
+        G[a, c] -= g
+        G[c, a] -= g
+    for (i, side), cond in net.conditions.items():
+        node = index[net.nodes[i][side]]
+        sign = 1.0 if side == 0 else -1.0          # +x flow at a start node enters the network
+        v = net.vessels[i]
+        cell = 0 if side == 0 else -1
+        kind = cond.kind
+        if kind == codes.END_FLOW:
+            q = _mean(cond.waveform, period)
+            if q is None:
+                return False
+            b[node] += sign * q
+        elif kind == codes.END_VELOCITY:
+            u = _mean(cond.waveform, period)
+            if u is None:
+                return False
+            b[node] += sign * u * float(v.law.A0[cell])
+        elif kind in (codes.END_PRESSURE, codes.END_AREA):
+            m = _mean(cond.waveform, period)
+            if m is None:
+                return False
+            if kind == codes.END_AREA:
+                m = float(v.law.resampled([cell]).pressure([m])[0])
+            fixed[node] = m
+        elif kind in (codes.END_RESISTANCE, codes.END_RCR):
+            par = cond.parameters()
+            R = par[codes.PAR_R] + (par[codes.PAR_RD] if kind == codes.END_RCR else 0.0)
+            G[node, node] += 1.0 / R
+            b[node] += par[codes.PAR_POUT] / R
+        elif kind in (codes.END_NONREFLECTING, codes.END_REFLECTION):
+            a0, k = float(v.law.A0[cell]), float(v.law.k[cell])
+            c0 = math.sqrt(abs(k) * (math.sqrt(a0) if v.law.code == 0 else 11.5) / (
+                2 * rho if v.law.code == 0 else rho))
+            Z = rho * c0 / a0
+            if kind == codes.END_REFLECTION:
+                rt = cond.R_t
+                if rt >= 1.0:
+                    continue
+                Z *= (1 + rt) / (1 - rt)
+            G[node, node] += 1.0 / Z
+            b[node] += float(v.law.P0[cell]) / Z
+        elif kind == codes.END_PERIODIC:
+            return False
+        # closed ends and zero velocities add nothing
+    for node, p in fixed.items():
+        G[node, :] = 0.0
+        G[node, node] = 1.0
+        b[node] = p
+    try:
+        p_nodes = np.linalg.solve(G, b)
+    except np.linalg.LinAlgError:
+        return False
+    if not np.all(np.isfinite(p_nodes)):
+        return False
+    A_new, Q_new = solver.A.copy(), solver.Q.copy()
+    for i, v in enumerate(net.vessels):
+        pa, pb = p_nodes[index[net.nodes[i][0]]], p_nodes[index[net.nodes[i][1]]]
+        q = (pa - pb) / R_v[i]
+        p = pa + (pb - pa) * v.x / v.length
+        A = v.law.area(p)
+        if np.any(~(A > 0)) or (v.law.code == 1 and np.any(A <= 0.11 * v.law.A0)):
+            return False
+        sl = solver.cells(i)
+        A_new[sl], Q_new[sl] = A, q
+    solver.A[:], solver.Q[:] = A_new, Q_new
+    for (i, side), cond in net.conditions.items():
+        e = 2 * i + side
+        if cond.kind == codes.END_RCR:
+            node = index[net.nodes[i][side]]
+            par = cond.parameters()
+            q_term = (p_nodes[node] - par[codes.PAR_POUT]) / (par[codes.PAR_R] + par[codes.PAR_RD])
+            solver.end_st[e, codes.ST_PC] = par[codes.PAR_POUT] + q_term * par[codes.PAR_RD]
+    solver.reset_incoming_invariants()
+    if solver.fixed_dt:
+        solver._check_fixed_dt()
+    else:
+        solver.dt = solver.stable_dt()
+    return True

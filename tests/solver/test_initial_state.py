@@ -1,0 +1,51 @@
+"""The mean-flow warm start: the steady state of the network under the mean inflow."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim import scenario
+from cosim.boundary_conditions import RCR, Flow, Resistance
+from cosim.initial_state import apply_mean_flow_state
+from cosim.network import Network
+from cosim.numerics import codes
+from cosim.physics.blood import Blood
+from cosim.run import run
+from cosim.solver import NetworkSolver
+from cosim.vessel import Vessel
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_steady_inflow_warm_start_is_the_steady_state():
+    """Under a constant inflow the warm start is (nearly) the exact steady state: flows equal,
+    capacitor at P_out + Q R_d, and the state hardly moves afterwards."""
+    blood = Blood()
+    vs = [Vessel.artery("p", 0.1, 2e-3, 3e-5, 3e7), Vessel.artery("a", 0.1, 2e-3, 1.5e-5, 4e7),
+          Vessel.artery("b", 0.1, 2e-3, 1.5e-5, 4e7)]
+    Q0 = 4e-6
+    net = Network.from_nodes(vs, [("in", "j"), ("j", "o1"), ("j", "o2")],
+                             {"in": Flow(Q0), "o1": RCR(2e8, 2e9, 1e-10), "o2": Resistance(2.2e9)})
+    s = NetworkSolver(net, blood, order=2)
+    assert apply_mean_flow_state(s)
+    np.testing.assert_allclose(s.Q[s.cells("p")], Q0)
+    np.testing.assert_allclose(s.Q[s.cells("a")] + s.Q[s.cells("b")], Q0)
+    pc = s.end_st[2 * 1 + 1, codes.ST_PC]
+    assert pc == pytest.approx(s.Q[s.cells("a")][0] * 2e9, rel=1e-12)
+    A0 = s.A.copy()
+    for _ in range(20):
+        s.advance_chunk(200)
+    assert np.max(np.abs(s.A / A0 - 1)) < 2e-3      # convective terms were neglected
+
+
+def test_warm_start_is_close_to_the_periodic_mean():
+    scen = scenario.load(REPO / "scenarios" / "single_artery_cca.yaml")
+    s = scen.solver()                                 # initial_state: mean_flow (default)
+    probes = scen.probes()
+    j = [p.name for p in probes].index("common_carotid_artery@x2")
+    P_start = s.sample(s.probe_plan(np.array([0]), np.array([probes[j].x])))[3, 0]
+    res = run(s, probes=probes, stop=scen.stop, sample_interval=scen.sample_interval,
+              period=scen.period)
+    P_mean = res.series.values("P")[res.last_cycle(), j].mean()
+    assert P_start == pytest.approx(P_mean, rel=0.03)

@@ -3,7 +3,10 @@
 Run with ``cosim benchmark`` (``--quick`` for fewer repetitions). Each figure is the best of
 several repetitions after a warm-up (compilation excluded), on one core. Targets (issue 2):
 <= 30 ns per cell-step for the first-order scheme; <= 0.1 s for one cardiac cycle of 1 s with
-dt = 1e-4 s, dx = 1 mm, 150 cells and an RCR outlet.
+dt = 1e-4 s, dx = 1 mm, 150 cells and an RCR outlet. Then openBF's Boileau et al. 2015 networks
+(``scenarios/openbf/``) to their periodic state with openBF's criterion (``--quick`` skips
+adan56); openBF reports 0.15-0.20 s (cca), 0.8-1.0 s (ibif) and 20-25 s (adan56) on one thread
+of its machine.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from cosim.solver import VesselSolver  # one-vessel network
 from cosim.vessel import Vessel
 
 BLOOD = Blood(rho=1060.0, mu=0.004)
+REPO = Path(__file__).resolve().parent.parent
 
 
 def _systolic_inflow(period=1.0, q_max=1.2e-4, t_sys=0.3):
@@ -66,13 +70,15 @@ def cardiac_cycle_seconds(repeats: int) -> float:
     return best
 
 
-def cca_to_periodic_seconds() -> tuple[float, int]:
+def to_periodic_state(path: Path) -> tuple[float, int, int]:
+    """Wall time [s], cycles and cells of a scenario run to its periodic state."""
     from cosim import scenario
-    scen = scenario.load(Path(__file__).resolve().parent.parent / "scenarios"
-                         / "single_artery_cca.yaml")
-    res = run(scen.solver(), probes=scen.probes(), stop=scen.stop,
-              sample_interval=scen.sample_interval, period=scen.period)
-    return res.wall_time, int(round(res.series.t[-1] / scen.period))
+    scenario.load(path).solver().advance(2)        # compile (or load from cache) first
+    scen = scenario.load(path)
+    solver = scen.solver()
+    res = run(solver, probes=scen.probes(), stop=scen.stop, sample_interval=scen.sample_interval,
+              period=scen.period)
+    return res.wall_time, int(round(res.series.t[-1] / scen.period)), int(solver.off[-1])
 
 
 def main(quick: bool = False) -> int:
@@ -85,7 +91,10 @@ def main(quick: bool = False) -> int:
     print(f"kinetic_order2_150_cells: {ns_per_cell_step(150, 2, steps, rep):.1f} ns/cell-step")
     print(f"kinetic_order2_1500_cells: {ns_per_cell_step(1500, 2, steps // 10, rep):.1f} ns/cell-step")
     print(f"cardiac_cycle_150_cells_rcr_dt1e-4: {cardiac_cycle_seconds(rep):.4f} s")
-    wall, cycles = cca_to_periodic_seconds()
-    print(f"cca_order2_to_periodic_state: {wall:.3f} s")
-    print(f"cca_order2_cycles_to_periodic_state: {cycles} cycles")
+    models = REPO / "scenarios" / "openbf" / "boileau2015"
+    cases = ["cca", "ibif"] + ([] if quick else ["adan56"])
+    for case in cases:
+        wall, cycles, cells = to_periodic_state(models / case / f"{case}.yaml")
+        print(f"openbf_{case}_to_periodic_state: {wall:.3f} s")
+        print(f"openbf_{case}_cycles: {cycles} cycles")
     return 0

@@ -114,8 +114,12 @@ class NetworkSolver:
                 faces[i][3][1:v.n_cells] = True
         self.fA0, self.fK, self.fP0 = (np.concatenate([f[k] for f in faces]) for k in range(3))
         self.fgen = np.concatenate([f[3] for f in faces])
-        # uniform, horizontal vessels take the fused kernels (same numbers, tested)
-        self.fast = np.array([v.g_sin == 0.0 and not f[3].any() and not self.periodic[i]
+        self.rA0 = np.sqrt(self.A0)
+        self.frA0 = np.sqrt(self.fA0)
+        # horizontal arteries and uniform horizontal veins take the fused one-pass kernels
+        # (same numbers as the general path, tested)
+        self.fast = np.array([v.g_sin == 0.0 and not self.periodic[i]
+                              and (v.law.code == 0 or not f[3].any())
                               for i, (v, f) in enumerate(zip(vessels, faces))], dtype=np.bool_)
         jptr, jend = [0], []
         for j in network.junctions:
@@ -249,7 +253,8 @@ class NetworkSolver:
 
     def _args(self):
         return (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0,
-                self.fgen, self.fast, self.periodic, self.blood.rho, self.kf, self.gsin, self.dx)
+                self.fgen, self.rA0, self.frA0, self.fast, self.periodic, self.blood.rho, self.kf,
+                self.gsin, self.dx)
 
     def advance(self, m: int, plan=None, sample_every: int = 0, samples=None):
         """Advance by m steps, recording the probes of ``plan`` into ``samples`` every

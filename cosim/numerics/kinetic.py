@@ -293,62 +293,88 @@ def rhs_second_order_uniform(A, Q, law, A0, K, P0, rho, kf, dx, limiter, fa_left
 
 
 @njit(cache=True)
-def rhs_second_order_uniform_artery(A, Q, A0, K, P0, rho, kf, dx, limiter, fa_left, fq_left,
-                                    fa_right, fq_right, dA, dQ):
-    """:func:`rhs_second_order_uniform` for an artery, in terms of ``r = sqrt(A)``.
+def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limiter, fa_left,
+               fq_left, fa_right, fq_right, dA, dQ):
+    """One stage of the scheme (order 1 or 2) on a horizontal artery, fused into one pass.
 
-    With ``p = P0 + beta (r - r0)``: ``r_edge = r + (p_edge - p)/beta`` and
-    ``sqrt(3) gamma = sqrt(beta r / rho)``, so each edge costs one square root and one division.
-    Same equations as the general path; tested against it.
+    The same equations as the general path (:func:`edges`, :func:`interior_fluxes`,
+    :func:`assemble`), hydrostatic reconstruction included, written in ``r = sqrt(A)``: with
+    ``p = P0 + beta (r - sqrt(A0))`` an edge at pressure ``p_e`` has ``r_e = r + (p_e - p)/beta``,
+    ``Pi = beta r^3 / (3 rho)`` and ``sqrt(3) gamma = sqrt(beta r / rho)``, so an edge costs one
+    square root and one division. ``rA0``, ``frA0``: ``sqrt(A0)`` of the cells and of the face
+    laws. Returns (status, cell, max CFL speed).
     """
     n = A.shape[0]
-    beta = K[0]
-    inv_beta = 1.0 / beta
-    r0 = math.sqrt(A0[0])
-    p0 = P0[0]
-    b_rho = beta / rho
+    inv3rho = 1.0 / (3.0 * rho)
     for i in range(n):
         if not (A[i] > 0.0):
             return FAIL_AREA, i, 0.0
     smax = 0.0
     rc = math.sqrt(A[0])
     uc = Q[0] / A[0]
-    pc = p0 + beta * (rc - r0)
+    pc = P0[0] + K[0] * (rc - rA0[0])
     rn, un, pn = rc, uc, pc
     if n > 1:
         rn = math.sqrt(A[1])
         un = Q[1] / A[1]
-        pn = p0 + beta * (rn - r0)
+        pn = P0[1] + K[1] * (rn - rA0[1])
     sh = su = 0.0
     fa_prev, fq_prev = fa_left, fq_left
     for i in range(n):
-        sp = abs(uc) + math.sqrt(b_rho * rc)
+        kc = K[i]
+        sp = abs(uc) + math.sqrt(kc * rc / rho)
         if sp > smax:
             smax = sp
         r2, u2, p2 = rn, un, pn
         if i < n - 1:
-            rr = rc + 0.5 * sh * inv_beta
+            kn = K[i + 1]
+            rr = rc + 0.5 * sh / kc
             if not rr > 0.0:
                 return FAIL_EDGE, i, smax
-            U1, U2, _, _ = half_fluxes_s(rr * rr, uc + 0.5 * su, math.sqrt(b_rho * rr))
+            ur = uc + 0.5 * su
             shn = sun = 0.0
-            if i + 1 < n - 1:
+            if order == 2 and i + 1 < n - 1:
                 r2 = math.sqrt(A[i + 2])
                 u2 = Q[i + 2] / A[i + 2]
-                p2 = p0 + beta * (r2 - r0)
+                p2 = P0[i + 2] + K[i + 2] * (r2 - rA0[i + 2])
                 shn = _limit(pn - pc, p2 - pn, limiter)
                 sun = _limit(un - uc, u2 - un, limiter)
-            rl = rn - 0.5 * shn * inv_beta
+            elif i + 1 < n - 1:
+                r2 = math.sqrt(A[i + 2])
+                u2 = Q[i + 2] / A[i + 2]
+                p2 = P0[i + 2] + K[i + 2] * (r2 - rA0[i + 2])
+            rl = rn - 0.5 * shn / kn
             if not rl > 0.0:
                 return FAIL_EDGE, i + 1, smax
-            _, _, V1, V2 = half_fluxes_s(rl * rl, un - 0.5 * sun, math.sqrt(b_rho * rl))
-            fa_next, fq_next = U1 + V1, U2 + V2
+            ul = un - 0.5 * sun
+            j = i + 1
+            if fgen[j]:
+                fk = fK[j]
+                rm = frA0[j] + (pc + 0.5 * sh - fP0[j]) / fk
+                rp = frA0[j] + (pn - 0.5 * shn - fP0[j]) / fk
+                U1 = U2 = V1 = V2 = pim = pip = 0.0
+                if rm > 0.0:
+                    U1, U2, _, _ = half_fluxes_s(rm * rm, ur, math.sqrt(fk * rm / rho))
+                    pim = fk * rm * rm * rm * inv3rho
+                if rp > 0.0:
+                    _, _, V1, V2 = half_fluxes_s(rp * rp, ul, math.sqrt(fk * rp / rho))
+                    pip = fk * rp * rp * rp * inv3rho
+                fa_next = U1 + V1
+                fq = U2 + V2
+                fq_next = fq + kc * rr * rr * rr * inv3rho - pim
+                fq_right_side = fq + kn * rl * rl * rl * inv3rho - pip
+            else:
+                U1, U2, _, _ = half_fluxes_s(rr * rr, ur, math.sqrt(kc * rr / rho))
+                _, _, V1, V2 = half_fluxes_s(rl * rl, ul, math.sqrt(kn * rl / rho))
+                fa_next = U1 + V1
+                fq_next = fq_right_side = U2 + V2
         else:
             fa_next, fq_next = fa_right, fq_right
+            fq_right_side = fq_right
             shn = sun = 0.0
         dA[i] = -(fa_next - fa_prev) / dx
         dQ[i] = -(fq_next - fq_prev) / dx - kf * uc
-        fa_prev, fq_prev = fa_next, fq_next
+        fa_prev, fq_prev = fa_next, fq_right_side
         rc, uc, pc = rn, un, pn
         rn, un, pn = r2, u2, p2
         sh, su = shn, sun

@@ -37,7 +37,7 @@ from cosim.numerics.junctions import solve_junction
 from cosim.numerics.kinetic import (
     S_AL, S_AR, S_FA, S_UL, S_UR, assemble, boundary_face_flux, edges, interior_fluxes,
     pressure_integral, rhs_first_order_uniform, rhs_second_order_uniform,
-    rhs_second_order_uniform_artery,
+    rhs_artery,
 )
 from cosim.physics.tube_laws import ARTERY, pressure
 
@@ -123,7 +123,8 @@ def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order,
 
 
 @njit(cache=True)
-def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx,
+def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho, kf,
+             gsin, dx,
              order, limiter, end_kind, end_par, end_st, values, tau, jptr, jend, S, dA, dQ,
              endA, endU, eA, eU, J, Jlaw, Jwork, diag):
     """L(U) for the whole network into dA, dQ; end states into endA, endU.
@@ -152,14 +153,15 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho,
             far = ar * ur
             fql = fal * ul + pressure_integral(law[v], al, A0[lo], K[lo], rho)
             fqr = far * ur + pressure_integral(law[v], ar, A0[hi - 1], K[hi - 1], rho)
-            if order == 1:
+            if order == 1 and not (law[v] == ARTERY and fgen[f0:f0 + n + 1].any()):
                 st, where, smax = rhs_first_order_uniform(
                     A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf[v], dx[v],
                     fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             elif law[v] == ARTERY:
-                st, where, smax = rhs_second_order_uniform_artery(
-                    A[lo:hi], Q[lo:hi], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf[v], dx[v],
-                    limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
+                st, where, smax = rhs_artery(
+                    A[lo:hi], Q[lo:hi], rA0[lo:hi], K[lo:hi], P0[lo:hi], frA0[f0:f0 + n + 1],
+                    fK[f0:f0 + n + 1], fP0[f0:f0 + n + 1], fgen[f0:f0 + n + 1], rho, kf[v],
+                    dx[v], order, limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             else:
                 st, where, smax = rhs_second_order_uniform(
                     A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf[v],
@@ -183,7 +185,8 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho,
 
 
 @njit(cache=True)
-def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx, dt,
+def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho, kf,
+            gsin, dx, dt,
             n_steps, order, limiter, cfl_limit, end_kind, end_par, end_st, series, jptr, jend, S,
             dA, dQ, A1, Q1, endA, endU, eA, eU, qsum, vol, J, Jlaw, Jwork, diag,
             sample_every, pv, plo, phi, pw, samples):
@@ -199,8 +202,8 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, 
     ne = end_kind.shape[0]
     for k in range(n_steps):
         st, v, where, rate = evaluate(
-            A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin, dx,
-            order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
+            A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho, kf,
+            gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
             endA, endU, eA, eU, J, Jlaw, Jwork, diag)
         if st != OK:
             return st, k, v, where, rate
@@ -216,8 +219,8 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, 
             Q1[i] = Q[i] + dt * dQ[i]
         if order == 2:
             st, v, where, rate = evaluate(
-                A1, Q1, off, law, A0, K, P0, fA0, fK, fP0, fgen, fast, periodic, rho, kf, gsin,
-                dx, order, limiter, end_kind, end_par, end_st, series[:, k + 1], dt, jptr, jend,
+                A1, Q1, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho,
+                kf, gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k + 1], dt, jptr, jend,
                 S, dA, dQ, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
             if st != OK:
                 return st, k, v, where, rate

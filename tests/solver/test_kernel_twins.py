@@ -77,12 +77,13 @@ def test_periodic_rhs_equals_numpy_twin(make):
     np.testing.assert_allclose(dQ, dQ_np, rtol=0, atol=1e-11 * np.abs(dQ_np).max())
 
 
-@pytest.mark.parametrize("make", [_artery, _vein])
+@pytest.mark.parametrize("make,varying", [(_artery, False), (_vein, False), (_artery, True)])
 @pytest.mark.parametrize("order,limiter", [(1, "minmod"), (2, "minmod"), (2, "mc")])
-def test_fused_kernels_equal_general_path(make, order, limiter):
-    """Uniform vessels: the fused one-pass kernels (the paper's first-order update and the
-    second-order stage) give the general kernel's numbers."""
-    v = make(varying=False)
+def test_fused_kernels_equal_general_path(make, varying, order, limiter):
+    """The fused one-pass kernels (the paper's first-order update on uniform vessels, the
+    second-order stage on uniform veins, both orders on arteries with tapering and steps,
+    hydrostatic reconstruction included) give the general kernel's numbers."""
+    v = make(varying=varying)
     runs = []
     for fast in (True, False):
         s = VesselSolver(v, BLOOD, Flow(lambda t: 2e-5 * np.sin(20 * t) ** 2),

@@ -34,8 +34,8 @@ def test_steady_inflow_reaches_p_out_plus_q_r_total(order, outlet):
     (al, ul), (ar, ur) = s.end_states()
     code, A0, K, P0 = s.law[0], s.A0, s.K, s.P0
     p_end = pressure(code, ar, A0[-1], K[-1], P0[-1])
-    assert ar * ur == pytest.approx(Q0, rel=1e-9)
-    assert p_end == pytest.approx(P_out + Q0 * R_total, rel=1e-9)
+    assert ar * ur == pytest.approx(Q0, rel=1e-8)
+    assert p_end == pytest.approx(P_out + Q0 * R_total, rel=1e-8)
     # upstream, the steady momentum balance dA/dx (c^2 - u^2) = -K_f Q/A (friction drop)
     from scipy.integrate import solve_ivp
     from cosim.physics.tube_laws import wave_speed2

@@ -75,6 +75,7 @@ class OpenBFScenario:
         self.path, self.base = path, path.parent
         self.source = str(path)
         self.notes: list[str] = []
+        self._grouped: dict[str, list[str]] = {}
         self._unknown(data, TOP_KEYS, "")
         for key in ("project_name", "blood", "solver", "network"):
             if key not in data:
@@ -136,6 +137,9 @@ class OpenBFScenario:
         for n, (_, vname) in outlets.items():
             if n not in conditions:
                 self.notes.append(f"vessel {vname!r}: outlet keys ignored, node {n} is a junction")
+        for msg, labels in self._grouped.items():
+            shown = ", ".join(labels[:3]) + (f" and {len(labels) - 3} more" if len(labels) > 3 else "")
+            self.notes.append(f"{msg} (in {shown})")
         self.network = Network.from_nodes(self.vessels, nodes, conditions, source=self.source)
         mids = tuple(f"{v.name}@x2" for v in self.vessels)
         self.stop = PeriodicState(self.period, tolerance=tol, max_cycles=max(cycles, 2),
@@ -149,13 +153,16 @@ class OpenBFScenario:
     def _err(self, what, key, value=None, allowed=None):
         return InputError(what, source=self.source, key=key, value=value, allowed=allowed)
 
-    def _unknown(self, d: dict, known: set, where: str):
+    def _unknown(self, d: dict, known: set, where: str, label: str | None = None):
         for k in d:
             if k not in known:
                 hint = difflib.get_close_matches(str(k).replace(" ", "_"), sorted(known), n=1)
-                self.notes.append(
-                    f"{where}{k}: not an openBF key, ignored (as openBF does)"
-                    + (f"; did you mean {hint[0]!r}?" if hint else ""))
+                msg = (f"{'vessel key ' if label else where}{k!r}: not an openBF key, ignored "
+                       "(as openBF does)" + (f"; did you mean {hint[0]!r}?" if hint else ""))
+                if label:
+                    self._grouped.setdefault(msg, []).append(label)
+                else:
+                    self.notes.append(msg)
 
     def _section(self, data, key, known):
         sec = data[key]
@@ -199,7 +206,7 @@ class OpenBFScenario:
         if not isinstance(label, str) or not label:
             raise self._err("missing value", f"{where}.label")
         where = f"network[{label}]"
-        self._unknown(spec, VESSEL_KEYS, f"{where}.")
+        self._unknown(spec, VESSEL_KEYS, f"{where}.", label)
         for key in ("sn", "tn"):
             if key not in spec:
                 raise self._err("missing value", f"{where}.{key}")
@@ -208,7 +215,7 @@ class OpenBFScenario:
                 raise self._err("not supported by cosim", f"{where}.{key}", spec[key],
                                 "false (or leave it out)")
         for key in NO_EFFECT & set(spec):
-            self.notes.append(f"{where}.{key}: no effect in cosim")
+            self._grouped.setdefault(f"vessel key {key!r}: no effect in cosim", []).append(label)
         L = self._num(spec, "L", f"{where}.L", positive=True)
         E = self._num(spec, "E", f"{where}.E", positive=True)
         if "R0" in spec:

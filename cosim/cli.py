@@ -11,6 +11,7 @@ status 2 and 1 respectively.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -35,9 +36,13 @@ def cmd_run(args) -> int:
     from cosim.run import run
 
     scen = sc.load(args.scenario)
-    solver = scen.solver()
-    probes = scen.probes()
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("the output folder is a file", source=str(out), key="--out",
+                         allowed="a folder (created if missing)")
+    with _located(scen):
+        solver = scen.solver()
+        probes = scen.probes()
     if not args.quiet:
         net = scen.network
         for note in scen.notes:
@@ -45,24 +50,43 @@ def cmd_run(args) -> int:
         print(f"cosim {__version__}: {scen.name}: {len(net.vessels)} vessel(s), "
               f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
               f"{solver.order}, dt = {solver.dt:.3g} s", file=sys.stderr)
+    extra = {"scenario": str(scen.path), "scenario_name": scen.name,
+             "initial_state": scen.initial_state, "notes": scen.notes}
     try:
-        result = run(solver, probes=probes, stop=scen.stop,
-                     sample_interval=scen.sample_interval, period=scen.period,
-                     progress=None if args.quiet else _progress, progress_every=2.0)
+        with _located(scen):
+            result = run(solver, probes=probes, stop=scen.stop,
+                         sample_interval=scen.sample_interval, period=scen.period,
+                         progress=None if args.quiet else _progress, progress_every=2.0)
     except NumericalError as err:
         partial = getattr(err, "partial", None)
         if partial is not None:
-            write_result(partial, out, plots=False)
+            _write(write_result, partial, out, plots=False, extra_summary=extra)
             print(f"cosim: the samples recorded until the failure are in {out}/", file=sys.stderr)
         raise
-    written = write_result(result, out, plots=scen.plots,
-                           extra_summary={"scenario": str(scen.path), "scenario_name": scen.name,
-                                          "initial_state": scen.initial_state,
-                                          "notes": scen.notes})
+    written = _write(write_result, result, out, plots=scen.plots, extra_summary=extra)
     if not args.quiet:
         print(f"{result.stop.reason}; wall time {result.wall_time:.2f} s", file=sys.stderr)
         print(f"wrote {len(written)} files to {out}/", file=sys.stderr)
     return 0
+
+
+def _write(writer, result, out: Path, **kw):
+    try:
+        return writer(result, out, **kw)
+    except OSError as err:
+        raise InputError(f"cannot write the results: {err.strerror or err}", source=str(out),
+                         key="--out", allowed="a writable folder") from None
+
+
+@contextlib.contextmanager
+def _located(scen):
+    """Name the scenario file in input errors raised below the scenario layer."""
+    try:
+        yield
+    except InputError as err:
+        if err.source:
+            raise
+        raise InputError(str(err), source=str(scen.path)) from None
 
 
 def cmd_build_fmus(args) -> int:

@@ -19,12 +19,11 @@ If a prescribed end's mean cannot be taken (a function without a period) the sta
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from cosim.boundary_conditions import Constant
 from cosim.numerics import codes
+from cosim.physics.tube_laws import VEIN, VEIN_EPS
 from cosim.solver import NetworkSolver
 
 
@@ -53,7 +52,10 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         a0 = v.law.A0
         kf = solver.kf[i]
         R = float(np.sum(rho * kf / a0**2) * v.dx)
-        R = max(R, 1e-9 * rho * math.sqrt(float(v.law.k.mean())) / float(a0.mean()))
+        # an inviscid vessel has no friction resistance: a tiny fraction of its characteristic
+        # impedance rho c0 / A0 keeps the system regular
+        z0 = rho * float(v.law.wave_speed(v.law.A0[:1], rho)[0]) / float(a0[0])
+        R = max(R, 1e-9 * z0)
         R_v.append(R)
         a, c = index[net.nodes[i][0]], index[net.nodes[i][1]]
         g = 1.0 / R
@@ -90,10 +92,9 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
             G[node, node] += 1.0 / R
             b[node] += par[codes.PAR_POUT] / R
         elif kind in (codes.END_NONREFLECTING, codes.END_REFLECTION):
-            a0, k = float(v.law.A0[cell]), float(v.law.k[cell])
-            c0 = math.sqrt(abs(k) * (math.sqrt(a0) if v.law.code == 0 else 11.5) / (
-                2 * rho if v.law.code == 0 else rho))
-            Z = rho * c0 / a0
+            end_law = v.law.resampled([cell])
+            a0 = float(end_law.A0[0])
+            Z = rho * float(end_law.wave_speed(end_law.A0, rho)[0]) / a0
             if kind == codes.END_REFLECTION:
                 rt = cond.R_t
                 if rt >= 1.0:
@@ -120,7 +121,8 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         q = (pa - pb) / R_v[i]
         p = pa + (pb - pa) * v.x / v.length
         A = v.law.area(p)
-        if np.any(~(A > 0)) or (v.law.code == 1 and np.any(A <= 0.11 * v.law.A0)):
+        if np.any(~(A > 0)) or (v.law.code == VEIN and np.any(
+                (A <= 1.1 * VEIN_EPS * v.law.A0) | (A >= 3.9 * v.law.A0))):
             return False
         sl = solver.cells(i)
         A_new[sl], Q_new[sl] = A, q
@@ -136,5 +138,5 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
     if solver.fixed_dt:
         solver._check_fixed_dt()
     else:
-        solver.dt = solver.stable_dt()
+        solver.set_dt(solver.stable_dt(), counted=False)
     return True

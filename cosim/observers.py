@@ -28,6 +28,12 @@ class Probe:
     vessel: str | None = None
 
 
+def standard_probes(vessels) -> list[Probe]:
+    """Probes ``<vessel>@x0`` .. ``<vessel>@x4`` at x = 0, L/4, L/2, 3L/4, L of every vessel
+    (openBF's output points)."""
+    return [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name) for v in vessels for i in range(5)]
+
+
 class SampleSeries:
     """Growable sample storage: times and (quantity, probe) values."""
 

@@ -4,7 +4,8 @@ The format is that of openBF's ``models/`` (INSIGNEO/openBF, Apache-2.0). What e
 here, and where cosim departs from openBF:
 
 * ``blood: rho [kg/m^3], mu [Pa s]``.
-* ``solver: Ccfl`` (target Courant number, mapped to cosim's CFL measure), ``cycles`` (the most
+* ``solver: Ccfl`` (target Courant number; cosim's is measured with ``|u| + sqrt(2) c``, openBF's
+  with ``|u| + c``, and is capped at 0.9), ``cycles`` (the most
   cycles to run), ``convergence_tolerance`` (openBF's criterion: the largest RMS over a cycle of
   the change of mid-length pressure, in mmHg), ``jump`` (openBF's samples per cycle; cosim samples
   1000 per cycle).
@@ -47,7 +48,7 @@ import yaml
 from cosim.boundary_conditions import RCR, Flow, PeriodicTable, Reflection
 from cosim.errors import InputError
 from cosim.network import Network
-from cosim.observers import PeriodicState, Probe
+from cosim.observers import PeriodicState, Probe, standard_probes
 from cosim.physics.blood import Blood
 from cosim.solver import CFL_LIMIT, NetworkSolver
 from cosim.vessel import Vessel
@@ -277,8 +278,7 @@ class OpenBFScenario:
         return solver
 
     def probes(self) -> list[Probe]:
-        return [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name)
-                for v in self.vessels for i in range(5)]
+        return standard_probes(self.vessels)
 
 
 def load(path: Path, data: dict | None = None) -> OpenBFScenario:

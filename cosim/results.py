@@ -5,14 +5,16 @@ Files of a run (``DIR`` is the output folder):
 * for every vessel, ``<vessel>_P.csv``, ``<vessel>_Q.csv``, ``<vessel>_A.csv``, ``<vessel>_u.csv``:
   the last cardiac cycle at ``x = 0, L/4, L/2, 3L/4, L`` (the probes ``<vessel>@x0`` ..
   ``<vessel>@x4``); header ``t,x0,x1,x2,x3,x4``; SI units (Pa, m^3/s, m^2, m/s), openBF's layout;
-* ``probe_<name>.csv``: the whole run at each user probe, header ``t,A,Q,u,P`` (SI);
+* ``probe_<name>.csv``: the whole run at each user probe, header ``t,A,Q,u,P`` (SI); after a
+  numerical failure, every probe (the standard ones included) up to the failure;
 * ``summary.json``: status, stop reason, periodic-state verdict, counters, timings, versions;
 * ``waveforms.png``: pressure [mmHg] and flow [ml/s] over the last cycle at mid-length of the
   vessels (a selection of 12 in large networks) and at the probes, the pressure range along the
   network, and the pressure history of the first vessel.
 
-Everything is first written into a temporary folder beside ``DIR`` and moved into ``DIR`` only
-when complete, so a failed run never leaves a half-written file.
+Everything is first written into a temporary folder beside ``DIR``, which replaces ``DIR`` as a
+whole only when complete: no half-written file, and no file of an earlier run beside this
+run's.
 """
 
 from __future__ import annotations
@@ -32,17 +34,25 @@ from cosim.units import MMHG
 
 @contextlib.contextmanager
 def atomic_directory(out: Path):
-    """Yield a temporary folder; on success move its files into ``out`` (created if needed)."""
+    """Yield a temporary folder beside ``out``; on success it replaces ``out`` as a whole.
+
+    ``out`` then holds this run's files only (a previous run's files do not survive beside
+    them); on failure ``out`` is left as it was.
+    """
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    old = None
     try:
         yield tmp
-        out.mkdir(parents=True, exist_ok=True)
-        for f in sorted(tmp.iterdir()):
-            os.replace(f, out / f.name)
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+            os.replace(out, old / out.name)
+        os.replace(tmp, out)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def _write_csv(path: Path, header: list[str], columns: list[np.ndarray]):
@@ -71,7 +81,7 @@ def write_result(result: RunResult, out: Path, *, plots: bool = True,
                 _write_csv(tmp / f"{_safe(vessel)}_{q}.csv", ["t"] + [f"x{i}" for i in range(5)],
                            [t] + [vals[:, k] for k in range(5)])
         for j, p in enumerate(result.probes):
-            if p.name in std:
+            if p.name in std and result.status == "ok":
                 continue
             _write_csv(tmp / f"probe_{_safe(p.name)}.csv", ["t", "A", "Q", "u", "P"],
                        [series.t] + [series.values(q)[:, j] for q in ("A", "Q", "u", "P")])

@@ -129,7 +129,8 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     def record():
         series.append(solver.t, solver.sample(plan))
 
-    spc = int(round(period / sample_interval)) if period else None
+    cycle = period or getattr(stop, "period", None)
+    spc = int(round(cycle / sample_interval)) if cycle else None
     try:
         record()
         while True:

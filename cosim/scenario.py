@@ -19,7 +19,9 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationEr
 
 from cosim import boundary_conditions as bc
 from cosim.errors import InputError
-from cosim.observers import PeriodicState, Probe, StopAfterCycles, StopAtTime
+from cosim.observers import (
+    PeriodicState, Probe, StopAfterCycles, StopAtTime, standard_probes,
+)
 from cosim.physics.blood import Blood
 from cosim.network import Network
 from cosim.solver import NetworkSolver
@@ -93,7 +95,7 @@ class GaussianWaveform(Strict):
 class GaussianParams(Strict):
     amplitude: Union[float, str]
     center: Time
-    width: Time = Field(description="standard deviation sigma [s]")
+    width: Annotated[Time, Field(gt=0, description="standard deviation sigma [s]")]
     baseline: Union[float, str] = 0.0
 
 
@@ -171,7 +173,7 @@ class NumericsSpec(Strict):
     order: Literal[1, 2] = 2
     limiter: Literal["minmod", "mc"] = "mc"
     cfl: Optional[float] = Field(None, gt=0, le=1)
-    dt: Optional[Time] = None
+    dt: Optional[Annotated[Time, Field(gt=0)]] = None
 
 
 class ProbeSpec(Strict):
@@ -187,11 +189,11 @@ class PeriodicSpec(Strict):
 
 class RunSpec(Strict):
     initial_state: Literal["mean_flow", "rest"] = "mean_flow"
-    period: Optional[Time] = None
-    t_end: Optional[Time] = None
+    period: Optional[Annotated[Time, Field(gt=0)]] = None
+    t_end: Optional[Annotated[Time, Field(gt=0)]] = None
     cycles: Optional[int] = Field(None, ge=1)
     periodic: Optional[PeriodicSpec] = None
-    sample_interval: Time = 1e-3
+    sample_interval: Annotated[Time, Field(gt=0)] = 1e-3
 
 
 class OutputSpec(Strict):
@@ -227,6 +229,12 @@ class Scenario:
         self.network = self._network()
         self.period = self._period()
         self.stop = self._stop()
+        if self.period is not None and spec.run.cycles is not None or spec.run.periodic:
+            m = self.period / spec.run.sample_interval
+            if abs(m - round(m)) > 1e-6 * m:
+                raise self._err("the cardiac period is not a whole number of sample intervals",
+                                "run.sample_interval", spec.run.sample_interval,
+                                f"a divisor of the period {self.period:g} s")
         self.name = spec.name
         self.initial_state = spec.run.initial_state
         self.sample_interval = spec.run.sample_interval
@@ -308,11 +316,9 @@ class Scenario:
             except InputError as err:
                 raise self._err(str(err), key, w) from None
         if isinstance(w, TableWaveform):
-            from cosim.units import registry
             path = (self.base / w.table)
             scale = to_si(f"1 {w.unit}", unit, key=f"{key}.unit") if w.unit else 1.0
             tscale = to_si(f"1 {w.time_unit}", "s", key=f"{key}.time_unit")
-            del registry
             return bc.PeriodicTable.from_file(path, scale=scale, time_scale=tscale)
         if isinstance(w, PaperCycleWaveform):
             c = w.paper_cycle
@@ -384,8 +390,7 @@ class Scenario:
 
     def probes(self) -> list[Probe]:
         """x = 0, L/4, L/2, 3L/4, L of every vessel (``<vessel>@x0..4``), then the user's."""
-        std = [Probe(f"{v.name}@x{i}", v.length * i / 4, v.name)
-               for v in self.vessels for i in range(5)]
+        std = standard_probes(self.vessels)
         names = [v.name for v in self.vessels]
         user = []
         for i, p in enumerate(self.spec.probes):

@@ -11,8 +11,9 @@ scheme's limit) and, in a run, made to divide the sampling interval so that samp
 steps; if the wave speed grows during the run, the chunk that would break the limit is redone
 with a smaller step. A fixed ``dt`` is checked at every step; a violation raises
 :class:`~cosim.errors.NumericalError` naming the vessel, the time and the admissible ``dt``.
-The limits are 1 for the first-order scheme (paper, `ch:FEM_1D_vessel`) and 1/2 for the
-second-order one (positivity of the MUSCL reconstruction, Audusse et al. 2004).
+The limit is 1 for both schemes (paper, `ch:FEM_1D_vessel`). The second-order scheme is proven to
+keep areas positive only up to 1/2 (Audusse et al. 2004); with an automatic step, a chunk that
+loses positivity is redone once at Courant 0.45, which then stays the target.
 """
 
 from __future__ import annotations
@@ -27,12 +28,13 @@ from cosim.errors import InputError, NumericalError
 from cosim.network import END, START, Network
 from cosim.numerics import codes
 from cosim.numerics.kinetic import SCRATCH_ROWS, max_wave_speed
-from cosim.numerics.stepper import advance, sample_probes, vessel_ends
+from cosim.numerics.stepper import advance, periodic_ends, sample_probes, vessel_ends
 from cosim.physics.blood import Blood
 from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral
 from cosim.vessel import Vessel
 
 CFL_LIMIT = {1: 1.0, 2: 1.0}
+POSITIVE_CFL = {1: 1.0, 2: 0.45}   # Courant numbers that keep areas positive (see advance_chunk)
 LIMITERS = {"minmod": codes.LIMITER_MINMOD, "mc": codes.LIMITER_MC}
 _SIDE_NAMES = ("start (x = 0)", "end (x = L)")
 
@@ -52,7 +54,7 @@ class NetworkSolver:
 
     Parameters: the network and the blood; ``order`` 1 or 2; ``limiter`` ``"minmod"`` or
     ``"mc"`` (order 2); ``dt`` [s] or None for a CFL-chosen step; ``cfl`` the target Courant
-    number of a chosen step; ``t0`` [s]; the initial state as pressures [Pa] and flows [m^3/s]:
+    number of a chosen step; the initial state (at t = 0) as pressures [Pa] and flows [m^3/s]:
     a number for all cells, an array over the packed cells, or a dict of per-vessel values
     (default: each cell's ``P0``, i.e. ``A = A0``, and no flow). ``friction`` overrides the
     blood's friction coefficient per vessel (openBF's per-vessel ``gamma_profile``).
@@ -60,7 +62,7 @@ class NetworkSolver:
 
     def __init__(self, network: Network, blood: Blood, *, order: int = 2,
                  limiter: str = "minmod", dt: float | None = None, cfl: float | None = None,
-                 t0: float = 0.0, initial_pressure=None, initial_flow=0.0,
+                 initial_pressure=None, initial_flow=0.0,
                  friction: dict | None = None):
         if order not in CFL_LIMIT:
             raise InputError("unknown scheme order", key="order", value=order, allowed="1 or 2")
@@ -155,7 +157,7 @@ class NetworkSolver:
         self._timed = [e for e, c in self.conditions.items() if c.kind in codes.TIME_DEPENDENT]
         self.steps_total = 0
         self.dt_changes = 0
-        self.t_start = float(t0)
+        self.t_start = 0.0
         self.n = 0
         self.fixed_dt = dt is not None
         if self.fixed_dt:
@@ -275,8 +277,8 @@ class NetworkSolver:
         if status != codes.OK:
             self._raise(status, v, where, value)
 
-    def _raise(self, status, v, where, value):
-        t_fail = self.t + self.dt
+    def _raise(self, status, v, where, value, *, in_step: bool = True):
+        t_fail = self.t + self.dt if in_step else self.t
         if status == codes.FAIL_CFL:
             rates = self.wave_rates()
             i = int(rates.argmax())
@@ -290,27 +292,32 @@ class NetworkSolver:
         if status in (codes.FAIL_AREA, codes.FAIL_EDGE):
             i = max(where, 0)
             c = int(self.off[v]) + i
-            A, A0 = self.A[c], self.A0[c]
+            A, A0 = (value if np.isfinite(value) else self.A[c]), self.A0[c]
             if status == codes.FAIL_EDGE:
                 what = "non-positive reconstructed area"
             elif not np.isfinite(A) or not np.isfinite(self.Q[c]):
                 what = "non-finite area or flow (NaN)"
             elif A <= 0:
                 what = "negative area"
-            elif self.law[v] == VEIN and A <= VEIN_EPS * A0:
+            elif self.law[v] == VEIN and A < 2.0 * A0:  # the last good state may be in range
                 what = f"vein collapsed below {VEIN_EPS:g} A0 (outside the range of its tube law)"
             elif self.law[v] == VEIN:
                 what = "vein distended beyond the range of its tube law (A > 4 A0)"
             else:
                 what = "non-positive or non-finite area"
-            raise NumericalError(what, vessel=name, time=t_fail, position=float(vessel.x[i]),
-                                 hint=f"A = {A:.4g} m^2, A0 = {A0:.4g} m^2 in the last good state")
+            err = NumericalError(what, vessel=name, time=t_fail, position=float(vessel.x[i]),
+                                 hint=f"A = {A:.4g} m^2, A0 = {A0:.4g} m^2 near the failure")
+            err.positivity = True
+            raise err
         if status == codes.FAIL_NEWTON:
             cond = self.conditions[2 * v + where]
             raise NumericalError(
                 f"Newton's method did not converge at the {self._end_name(v, where)} "
                 f"({cond.describe()})", vessel=name, time=t_fail,
-                position=0.0 if where == 0 else vessel.length)
+                position=0.0 if where == 0 else vessel.length,
+                hint="the condition may have no subcritical end state (a prescribed flow "
+                     "beyond what the vessel can carry at |u| < c, or a pressure outside the "
+                     "tube law's range)")
         if status == codes.FAIL_JUNCTION:
             j = self.network.junctions[where]
             members = ", ".join(self.names[i] for i, _ in j.ends)
@@ -345,6 +352,21 @@ class NetworkSolver:
                 k = math.ceil(unit / (self.cfl * err.admissible / self.cfl_limit))
                 self.set_dt(unit / k)
                 m = int(round(span / self.dt))
+            except NumericalError as err:
+                # The second-order scheme keeps areas positive for Courant numbers <= 1/2
+                # (Audusse et al. 2004); above that it is stable but not positivity-preserving.
+                # With an automatic step, a lost positivity is retried once at Courant 0.45.
+                if (self.fixed_dt or not getattr(err, "positivity", False) or self.order != 2
+                        or self.cfl <= POSITIVE_CFL[2]):
+                    raise
+                self.restore(snap)
+                span = m * self.dt
+                unit = span if plan is None else sample_interval
+                self.cfl = POSITIVE_CFL[2]
+                k = max(math.ceil(unit * self.wave_rates().max() / self.cfl),
+                        2 * round(unit / self.dt))
+                self.set_dt(unit / k)
+                m = int(round(span / self.dt))
 
     # -- observation -----------------------------------------------------------------------
     def refresh_end_states(self):
@@ -359,12 +381,8 @@ class NetworkSolver:
             self.jptr, self.jend, self._S, self.endA, self.endU, self._eA, self._eU, self._J,
             self._Jlaw, self._Jwork, self._diag_scratch)
         if st != codes.OK:
-            self._raise(st, v, where, 0.0)
-        for i in np.flatnonzero(self.periodic):
-            a = 0.5 * (self.A[self.off[i]] + self.A[self.off[i + 1] - 1])
-            q = 0.5 * (self.Q[self.off[i]] + self.Q[self.off[i + 1] - 1])
-            self.endA[2 * i:2 * i + 2] = a
-            self.endU[2 * i:2 * i + 2] = q / a
+            self._raise(st, v, where, math.nan, in_step=False)
+        periodic_ends(self.A, self.Q, self.off, self.periodic, self.endA, self.endU)
 
     def probe_plan(self, vessel_index: np.ndarray, x: np.ndarray):
         """Interpolation plan for probes at (vessel, x [m]): linear between the ends and the
@@ -440,7 +458,8 @@ class VesselSolver(NetworkSolver):
         return tuple(self.sample(self.probe_plan(np.zeros(len(x), dtype=int), x)))
 
     def pressures(self) -> np.ndarray:
-        return _pressures(self.vessel.law, self.A)
+        """Cell pressures [Pa]."""
+        return self.vessel.law.pressure(self.A)
 
     @property
     def capacitor_pressures(self):
@@ -457,13 +476,6 @@ class _CflViolation(NumericalError):
     def __init__(self, what, *, vessel, time, hint, admissible):
         super().__init__(what, vessel=vessel, time=time, hint=hint)
         self.what, self.hint, self.admissible = what, hint, admissible
-
-
-def _pressures(law, A):
-    if law.code == VEIN:
-        a = A / law.A0
-        return law.P0 + law.k * (a**10 - a**-1.5)
-    return law.P0 + law.k * (np.sqrt(A) - np.sqrt(law.A0))
 
 
 def _face_laws(law, periodic: bool):

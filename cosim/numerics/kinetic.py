@@ -333,16 +333,13 @@ def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limite
                 return FAIL_EDGE, i, smax
             ur = uc + 0.5 * su
             shn = sun = 0.0
-            if order == 2 and i + 1 < n - 1:
+            if i + 1 < n - 1:
                 r2 = math.sqrt(A[i + 2])
                 u2 = Q[i + 2] / A[i + 2]
                 p2 = P0[i + 2] + K[i + 2] * (r2 - rA0[i + 2])
-                shn = _limit(pn - pc, p2 - pn, limiter)
-                sun = _limit(un - uc, u2 - un, limiter)
-            elif i + 1 < n - 1:
-                r2 = math.sqrt(A[i + 2])
-                u2 = Q[i + 2] / A[i + 2]
-                p2 = P0[i + 2] + K[i + 2] * (r2 - rA0[i + 2])
+                if order == 2:
+                    shn = _limit(pn - pc, p2 - pn, limiter)
+                    sun = _limit(un - uc, u2 - un, limiter)
             rl = rn - 0.5 * shn / kn
             if not rl > 0.0:
                 return FAIL_EDGE, i + 1, smax

@@ -39,7 +39,7 @@ from cosim.numerics.kinetic import (
     pressure_integral, rhs_first_order_uniform, rhs_second_order_uniform,
     rhs_artery,
 )
-from cosim.physics.tube_laws import ARTERY, pressure
+from cosim.physics.tube_laws import ARTERY, area_in_range, pressure
 
 
 @njit(cache=True)
@@ -195,8 +195,11 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
     ``vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x). With
     ``sample_every > 0`` the probes of the plan (pv, plo, phi, pw; see :func:`sample_probes`)
     are recorded into ``samples[j]`` after every ``sample_every`` steps.
-    Returns (status, step index within the chunk, vessel, where, value); ``value`` is the largest
-    (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure.
+    Returns (status, steps taken, vessel, where, value); ``value`` is the largest
+    (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure, the failing area [m^2] when an updated
+    area leaves its tube law's range, NaN otherwise. ``samples[:steps taken // sample_every]``
+    are written (a failure while sampling leaves that step's sample out: its state is kept
+    for the error message, but the step is not counted).
     """
     nc = A.shape[0]
     ne = end_kind.shape[0]
@@ -206,7 +209,7 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
             gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
             endA, endU, eA, eU, J, Jlaw, Jwork, diag)
         if st != OK:
-            return st, k, v, where, rate
+            return st, k, v, where, math.nan
         courant = dt * rate
         if courant > diag[DIAG_COURANT]:
             diag[DIAG_COURANT] = courant
@@ -223,7 +226,7 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
                 kf, gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k + 1], dt, jptr, jend,
                 S, dA, dQ, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
             if st != OK:
-                return st, k, v, where, rate
+                return st, k, v, where, math.nan
             for i in range(nc):
                 A1[i] = 0.5 * (A[i] + A1[i] + dt * dA[i])
                 Q1[i] = 0.5 * (Q[i] + Q1[i] + dt * dQ[i])
@@ -231,7 +234,7 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
                 qsum[e] = 0.5 * (qsum[e] + endA[e] * endU[e])
         for vv in range(off.shape[0] - 1):
             for i in range(off[vv], off[vv + 1]):
-                if not (A1[i] > 0.0 and math.isfinite(Q1[i])):
+                if not (area_in_range(law[vv], A1[i], A0[i]) and math.isfinite(Q1[i])):
                     return FAIL_AREA, k, vv, i - off[vv], A1[i]
         for i in range(nc):
             A[i] = A1[i]
@@ -245,7 +248,7 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
                                           series[:, k + 1], 0.0, jptr, jend, S, endA, endU, eA,
                                           eU, J, Jlaw, Jwork, diag)
             if st != OK:
-                return st, k + 1, v, where, 0.0
+                return st, k, v, where, math.nan
             periodic_ends(A, Q, off, periodic, endA, endU)
             sample_probes(A, Q, off, law, A0, K, P0, endA, endU, pv, plo, phi, pw,
                           samples[(k + 1) // sample_every - 1])

@@ -20,14 +20,6 @@ def _run(name):
     return scen, res
 
 
-def _aligned_rms(t, y, t_ref, y_ref, period):
-    """RMS difference after the phase shift that best aligns the two cycles."""
-    best = np.inf
-    for shift in np.arange(0.0, period, 1e-3):
-        best = min(best, np.sqrt(np.mean((np.interp((t_ref + shift) % period, t, y) - y_ref) ** 2)))
-    return best
-
-
 def test_common_carotid_against_3d_reference():
     """After phase alignment of the last cycle, RMS errors at mid-length <= 2 % of the range
     for pressure and for flow (openBF: 0.6 % and 0.5 %; cosim: about 0.35 % and 0.4 %)."""
@@ -46,8 +38,9 @@ def test_common_carotid_against_3d_reference():
     s_best = shifts[int(np.argmin(errs_q))]
     e_q = min(errs_q) / np.ptp(ref[:, 2])
     e_p = np.sqrt(np.mean((np.interp((ref[:, 0] + s_best) % T, t, P) - ref[:, 1]) ** 2)) / np.ptp(ref[:, 1])
-    assert e_p < 0.02 and e_q < 0.02, (e_p, e_q)
-    assert e_p < 0.006 and e_q < 0.005, (e_p, e_q)   # at least as good as openBF
+    assert e_p < 0.006 and e_q < 0.005, (e_p, e_q)   # the issue asks 2 %; openBF reaches this
+    # the 3-D cycle starts about 0.056 s later than ours (as the FV reference's does)
+    assert 0.0 <= s_best < 0.15, s_best
 
 
 @pytest.mark.slow

@@ -234,3 +234,54 @@ def test_openbf_unsupported_key_is_an_error(tmp_path, capsys):
     assert main(["run", str(p), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "inlet_impedance_matching" in err and "not supported" in err
+
+
+def test_a_failed_run_replaces_an_earlier_runs_files(tmp_path, capsys):
+    """The output folder holds one run's files: a failed run into the folder of a successful
+    one leaves no stale waveforms beside its failure summary."""
+    out = tmp_path / "out"
+    assert main(["run", str(write(tmp_path, TINY)), "--out", str(out), "--quiet"]) == 0
+    assert (out / "radial_P.csv").exists()
+    data = yaml.safe_load(yaml.safe_dump(TINY))
+    data["vessels"][0] = {"name": "jugular", "law": "vein", "length": "5 cm", "radius": "4 mm",
+                          "K": "30 Pa", "dx": "2.5 mm"}
+    data["inlet"] = {"type": "flow", "flow": -5e-6}     # drains the vein until it collapses
+    data["outlet"] = {"type": "closed"}
+    data["run"]["period"] = "0.8 s"
+    data["run"]["initial_state"] = "rest"
+    assert main(["run", str(write(tmp_path, data, "f.yaml")), "--out", str(out), "--quiet"]) == 1
+    names = {p.name for p in out.iterdir()}
+    assert "radial_P.csv" not in names and "waveforms.png" not in names
+    assert "probe_jugular_x2.csv" in names      # the standard probes, up to the failure
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed"
+    assert "vein collapsed" in s["error"]
+    rows = np.loadtxt(out / "probe_jugular@x2.csv".replace("@", "_"), delimiter=",", skiprows=1)
+    t_fail = float(s["error"].split("t = ")[1].split(" ")[0])
+    assert len(rows) > 100 and np.all(np.isfinite(rows)) and rows[-1, 0] <= t_fail
+
+
+def test_output_folder_that_is_a_file(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert main(["run", str(write(tmp_path, TINY)), "--out", str(f / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "cannot write the results" in err
+    assert main(["run", str(write(tmp_path, TINY)), "--out", str(f)]) == 2
+    assert "is a file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("mutate,expect", [
+    (lambda d: d.update(numerics={"dt": "-1 ms"}), ["numerics.dt", "greater than 0"]),
+    (lambda d: d["run"].update(sample_interval="0.3 ms"), ["run.sample_interval", "divisor"]),
+    (lambda d: d["run"].update(sample_interval=0), ["run.sample_interval", "greater than 0"]),
+])
+def test_run_and_numerics_errors_name_file_and_key(tmp_path, capsys, mutate, expect):
+    data = yaml.safe_load(yaml.safe_dump(TINY))
+    mutate(data)
+    sc = write(tmp_path, data)
+    assert main(["run", str(sc), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert str(sc) in err and err.count("\n") == 1
+    for e in expect:
+        assert e in err, err

@@ -60,10 +60,11 @@ def _rcr_alone(R_p, R_d, C, P_out, q_of_t, dt, n):
     return np.array(t), np.array(P)
 
 
-@pytest.mark.parametrize("R_p,C", [(1e8, 1e-9), (1e-3, 1e-9), (1e3, 1e-9 * 1e-3)])
+@pytest.mark.parametrize("R_p,C", [(1e8, 1e-9), (0.0, 1e-9), (1e3, 1e-12), (1e8, 1e-15)])
 def test_rcr_step_response_is_analytic(R_p, C):
-    """Step of inflow Q0 at t = 0 from P_C = P_out: P_in(t) = P_out + Q0 (R_p + R_d (1 - e^(-t/R_d C))).
-    Exact for any step, stiff terminals included (R_p C = 1e-12 s .. 0.1 s, R_d C = 1 s .. 1 ms)."""
+    """Step of inflow Q0 at t = 0 from P_C = P_out: P_in(t) = P_out + Q0 (R_p + R_d (1 - e^(-t/R_d C))),
+    with steps of 1 ms and R_d C from 1 s down to 1e-6 s (stiff: an explicit Euler step, as in
+    the paper's `eq:RCR_PC`, is unstable there)."""
     R_d, P_out, Q0 = 1e9, 500.0, 6e-6
     t, P = _rcr_alone(R_p, R_d, C, P_out, lambda t: Q0, 1e-3, 2000)
     exact = P_out + Q0 * (R_p + R_d * (1 - np.exp(-t / (R_d * C))))
@@ -85,7 +86,8 @@ def test_rcr_implicit_stage_pressure():
 
 
 def test_coupled_rcr_conserves_volume_with_its_capacitor():
-    """Vessel + RCR: inflow volume = vessel volume change + capacitor charge + outflow via R_d."""
+    """Vessel + RCR: the vessel's volume change equals the inflow minus what entered the RCR
+    (the terminal's own balance is exact by its integrator, tested above)."""
     rcr = RCR(1e8, 1e9, 1e-10, 0.0)
     s = VesselSolver(_vessel(), BLOOD, Flow(lambda t: 1e-5 * np.sin(6 * t) ** 2), rcr, order=2)
     V0 = s.volume()

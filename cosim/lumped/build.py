@@ -21,6 +21,7 @@ import hashlib
 import json
 import platform
 import re
+import subprocess
 import sys
 import tempfile
 from importlib import metadata
@@ -258,7 +259,12 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
         tools["openmodelica"] = omc.omc_version(omc_exe)
         log(f"OpenModelica found ({tools['openmodelica']}): exporting FMI 2.0 FMUs with it too")
         for class_name in models:
-            path = omc.export_fmi2(omc_exe, mo_root, class_name, out_dir)
+            try:
+                path = omc.export_fmi2(omc_exe, mo_root, class_name, out_dir)
+            except (BuildError, subprocess.SubprocessError, OSError) as err:
+                # OpenModelica's FMUs are extras: cosim's own FMUs are built already
+                log(f"  {class_name}: OpenModelica export failed, skipped ({err})")
+                continue
             src = source_file(mo_root, class_name)
             entries.append({
                 "file": path.relative_to(out_dir).as_posix(), "model": class_name,

@@ -108,7 +108,7 @@ def invariant_integral(law, A, A0, k, rho):
     return math.sqrt(k / rho) * vein_J(A / A0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def area_in_range(law, A, A0):
     """Whether the area lies where the tube law (and, for veins, its tables) is defined."""
     if not (A > 0.0):

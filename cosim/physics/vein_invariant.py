@@ -44,7 +44,7 @@ def _build_table():
 _Y, _JTAB, _GTAB = _build_table()
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def vein_J_in_range(alpha):
     """Whether ``alpha`` lies inside the table."""
     if not (alpha > 0.0):

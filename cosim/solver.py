@@ -117,6 +117,7 @@ class NetworkSolver:
         self.fA0, self.fK, self.fP0 = (np.concatenate([f[k] for f in faces]) for k in range(3))
         self.fgen = np.concatenate([f[3] for f in faces])
         self.rA0 = np.sqrt(self.A0)
+        self.iK = 1.0 / self.K
         self.frA0 = np.sqrt(self.fA0)
         # horizontal arteries and uniform horizontal veins take the fused one-pass kernels
         # (same numbers as the general path, tested)
@@ -255,7 +256,7 @@ class NetworkSolver:
 
     def _args(self):
         return (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0,
-                self.fgen, self.rA0, self.frA0, self.fast, self.periodic, self.blood.rho, self.kf,
+                self.fgen, self.rA0, self.iK, self.frA0, self.fast, self.periodic, self.blood.rho, self.kf,
                 self.gsin, self.dx)
 
     def advance(self, m: int, plan=None, sample_every: int = 0, samples=None):

@@ -293,7 +293,7 @@ def rhs_second_order_uniform(A, Q, law, A0, K, P0, rho, kf, dx, limiter, fa_left
 
 
 @njit(cache=True)
-def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limiter, fa_left,
+def rhs_artery(A, Q, rA0, K, iK, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limiter, fa_left,
                fq_left, fa_right, fq_right, dA, dQ):
     """One stage of the scheme (order 1 or 2) on a horizontal artery, fused into one pass.
 
@@ -302,10 +302,12 @@ def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limite
     ``p = P0 + beta (r - sqrt(A0))`` an edge at pressure ``p_e`` has ``r_e = r + (p_e - p)/beta``,
     ``Pi = beta r^3 / (3 rho)`` and ``sqrt(3) gamma = sqrt(beta r / rho)``, so an edge costs one
     square root and one division. ``rA0``, ``frA0``: ``sqrt(A0)`` of the cells and of the face
-    laws. Returns (status, cell, max CFL speed).
+    laws; ``iK``: ``1/beta`` of the cells. Returns (status, cell, max CFL speed).
     """
     n = A.shape[0]
     inv3rho = 1.0 / (3.0 * rho)
+    irho = 1.0 / rho
+    idx = 1.0 / dx
     for i in range(n):
         if not (A[i] > 0.0):
             return FAIL_AREA, i, 0.0
@@ -322,13 +324,13 @@ def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limite
     fa_prev, fq_prev = fa_left, fq_left
     for i in range(n):
         kc = K[i]
-        sp = abs(uc) + math.sqrt(kc * rc / rho)
+        sp = abs(uc) + math.sqrt(kc * rc * irho)
         if sp > smax:
             smax = sp
         r2, u2, p2 = rn, un, pn
         if i < n - 1:
             kn = K[i + 1]
-            rr = rc + 0.5 * sh / kc
+            rr = rc + 0.5 * sh * iK[i]
             if not rr > 0.0:
                 return FAIL_EDGE, i, smax
             ur = uc + 0.5 * su
@@ -340,7 +342,7 @@ def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limite
                 if order == 2:
                     shn = _limit(pn - pc, p2 - pn, limiter)
                     sun = _limit(un - uc, u2 - un, limiter)
-            rl = rn - 0.5 * shn / kn
+            rl = rn - 0.5 * shn * iK[i + 1]
             if not rl > 0.0:
                 return FAIL_EDGE, i + 1, smax
             ul = un - 0.5 * sun
@@ -351,26 +353,26 @@ def rhs_artery(A, Q, rA0, K, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limite
                 rp = frA0[j] + (pn - 0.5 * shn - fP0[j]) / fk
                 U1 = U2 = V1 = V2 = pim = pip = 0.0
                 if rm > 0.0:
-                    U1, U2, _, _ = half_fluxes_s(rm * rm, ur, math.sqrt(fk * rm / rho))
+                    U1, U2, _, _ = half_fluxes_s(rm * rm, ur, math.sqrt(fk * rm * irho))
                     pim = fk * rm * rm * rm * inv3rho
                 if rp > 0.0:
-                    _, _, V1, V2 = half_fluxes_s(rp * rp, ul, math.sqrt(fk * rp / rho))
+                    _, _, V1, V2 = half_fluxes_s(rp * rp, ul, math.sqrt(fk * rp * irho))
                     pip = fk * rp * rp * rp * inv3rho
                 fa_next = U1 + V1
                 fq = U2 + V2
                 fq_next = fq + kc * rr * rr * rr * inv3rho - pim
                 fq_right_side = fq + kn * rl * rl * rl * inv3rho - pip
             else:
-                U1, U2, _, _ = half_fluxes_s(rr * rr, ur, math.sqrt(kc * rr / rho))
-                _, _, V1, V2 = half_fluxes_s(rl * rl, ul, math.sqrt(kn * rl / rho))
+                U1, U2, _, _ = half_fluxes_s(rr * rr, ur, math.sqrt(kc * rr * irho))
+                _, _, V1, V2 = half_fluxes_s(rl * rl, ul, math.sqrt(kn * rl * irho))
                 fa_next = U1 + V1
                 fq_next = fq_right_side = U2 + V2
         else:
             fa_next, fq_next = fa_right, fq_right
             fq_right_side = fq_right
             shn = sun = 0.0
-        dA[i] = -(fa_next - fa_prev) / dx
-        dQ[i] = -(fq_next - fq_prev) / dx - kf * uc
+        dA[i] = (fa_prev - fa_next) * idx
+        dQ[i] = (fq_prev - fq_next) * idx - kf * uc
         fa_prev, fq_prev = fa_next, fq_right_side
         rc, uc, pc = rn, un, pn
         rn, un, pn = r2, u2, p2

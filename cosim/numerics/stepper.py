@@ -123,8 +123,8 @@ def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order,
 
 
 @njit(cache=True)
-def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho, kf,
-             gsin, dx,
+def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic,
+             rho, kf, gsin, dx,
              order, limiter, end_kind, end_par, end_st, values, tau, jptr, jend, S, dA, dQ,
              endA, endU, eA, eU, J, Jlaw, Jwork, diag):
     """L(U) for the whole network into dA, dQ; end states into endA, endU.
@@ -159,7 +159,8 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, per
                     fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             elif law[v] == ARTERY:
                 st, where, smax = rhs_artery(
-                    A[lo:hi], Q[lo:hi], rA0[lo:hi], K[lo:hi], P0[lo:hi], frA0[f0:f0 + n + 1],
+                    A[lo:hi], Q[lo:hi], rA0[lo:hi], K[lo:hi], iK[lo:hi], P0[lo:hi],
+                    frA0[f0:f0 + n + 1],
                     fK[f0:f0 + n + 1], fP0[f0:f0 + n + 1], fgen[f0:f0 + n + 1], rho, kf[v],
                     dx[v], order, limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             else:
@@ -185,8 +186,8 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, per
 
 
 @njit(cache=True)
-def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho, kf,
-            gsin, dx, dt,
+def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic,
+            rho, kf, gsin, dx, dt,
             n_steps, order, limiter, cfl_limit, end_kind, end_par, end_st, series, jptr, jend, S,
             dA, dQ, A1, Q1, endA, endU, eA, eU, qsum, vol, J, Jlaw, Jwork, diag,
             sample_every, pv, plo, phi, pw, samples):
@@ -205,8 +206,8 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
     ne = end_kind.shape[0]
     for k in range(n_steps):
         st, v, where, rate = evaluate(
-            A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho, kf,
-            gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
+            A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic, rho,
+            kf, gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
             endA, endU, eA, eU, J, Jlaw, Jwork, diag)
         if st != OK:
             return st, k, v, where, math.nan
@@ -222,7 +223,7 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, peri
             Q1[i] = Q[i] + dt * dQ[i]
         if order == 2:
             st, v, where, rate = evaluate(
-                A1, Q1, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, frA0, fast, periodic, rho,
+                A1, Q1, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic, rho,
                 kf, gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k + 1], dt, jptr, jend,
                 S, dA, dQ, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
             if st != OK:

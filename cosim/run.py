@@ -108,7 +108,10 @@ def steps_per_interval(solver: NetworkSolver, interval: float) -> int:
 def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_interval: float,
         period: float | None = None, progress: ProgressCallback | None = None,
         progress_every: float = 1.0) -> RunResult:
-    """Run until the stop rule says so. See the module doc."""
+    """Run a fresh solver (at t = 0) until the stop rule says so. See the module doc."""
+    if solver.n != 0 or solver.t_start != 0.0:
+        raise InputError("run() starts from t = 0: give it a new solver", key="solver",
+                         value=f"t = {solver.t:g} s")
     vidx = np.array([_vessel_of(solver, p) for p in probes], dtype=int)
     for p, i in zip(probes, vidx):
         L = solver.network.vessels[i].length

@@ -140,10 +140,10 @@ def plot_waveforms(result: RunResult, path: Path):
         if not all(c in names for c in cols):
             continue
         P = series.values("P")[sl][:, [names.index(c) for c in cols]] / MMHG
-        pos.extend(k + np.linspace(0, 0.8, 5))
-        lo.extend(P.min(0))
-        mean.extend(P.mean(0))
-        hi.extend(P.max(0))
+        pos.extend(list(k + np.linspace(0, 0.8, 5)) + [np.nan])   # NaN: no line between vessels
+        lo.extend(list(P.min(0)) + [np.nan])
+        mean.extend(list(P.mean(0)) + [np.nan])
+        hi.extend(list(P.max(0)) + [np.nan])
         ticks.append(k + 0.4)
     if pos:
         axes[2].fill_between(pos, lo, hi, alpha=0.3, step=None, label="min-max")

@@ -47,6 +47,7 @@ class Snapshot:
     diag: np.ndarray
     vol: np.ndarray
     n: int
+    steps_total: int
 
 
 class NetworkSolver:
@@ -239,12 +240,12 @@ class NetworkSolver:
     # -- stepping --------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
         return Snapshot(self.A.copy(), self.Q.copy(), self.end_st.copy(), self.diag.copy(),
-                        self.vol.copy(), self.n)
+                        self.vol.copy(), self.n, self.steps_total)
 
     def restore(self, s: Snapshot):
         self.A[:], self.Q[:], self.end_st[:], self.diag[:], self.vol[:] = (
             s.A, s.Q, s.end_state, s.diag, s.vol)
-        self.n = s.n
+        self.n, self.steps_total = s.n, s.steps_total
 
     def _fill_series(self, m: int):
         if self._series.shape[1] < m + 1:

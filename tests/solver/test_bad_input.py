@@ -123,3 +123,22 @@ def test_newton_failure_names_the_end():
         s.advance_chunk(10)
     msg = str(err.value)
     assert "Newton" in msg and "inlet (x = 0)" in msg and "radial" in msg and "t = " in msg
+
+
+def test_second_order_positivity_loss_is_redone_at_a_safe_courant_number():
+    """A violent inflow step (3 l/s into a 2 mm radial artery at rest): at Courant 0.8 the
+    second-order scheme loses positivity in the first step. A fixed dt stops with a clear
+    error; an automatic dt redoes the chunk at Courant 0.45 and carries on."""
+    v = Vessel.artery("radial", 0.05, 2.5e-3, math.pi * 0.002**2, E=4e5, h0=4e-4)
+    rcr = RCR(6.7e7, 5.3e8, 7.5e-11)
+    probe = VesselSolver(v, BLOOD, Flow(3e-3), rcr, order=2)
+    dt = 0.8 / probe.wave_rates().max()
+    fixed = VesselSolver(v, BLOOD, Flow(3e-3), rcr, order=2, dt=dt)
+    with pytest.raises(NumericalError, match="radial.*x = .*t = "):
+        fixed.advance_chunk(10)
+    auto = VesselSolver(v, BLOOD, Flow(3e-3), rcr, order=2, cfl=0.8)
+    try:
+        auto.advance_chunk(10)
+    except NumericalError as err:  # the flow may still be too strong for the vessel: then the
+        assert "radial" in str(err)  # error must come after the retry at the safe Courant number
+    assert auto.cfl == pytest.approx(0.45)

@@ -459,10 +459,6 @@ class VesselSolver(NetworkSolver):
         x = np.atleast_1d(np.asarray(x, dtype=float))
         return tuple(self.sample(self.probe_plan(np.zeros(len(x), dtype=int), x)))
 
-    def pressures(self) -> np.ndarray:
-        """Cell pressures [Pa]."""
-        return self.vessel.law.pressure(self.A)
-
     @property
     def capacitor_pressures(self):
         return [self.capacitor_pressure(0, START), self.capacitor_pressure(0, END)]

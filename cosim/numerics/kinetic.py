@@ -55,12 +55,10 @@ from cosim.physics.tube_laws import (
     area, area_in_range, dp_dA, edge_area, gamma2, pressure, pressure_integral,
 )
 
-SQRT3 = math.sqrt(3.0)
 
 # Rows of the scratch array used by the general path.
 S_U, S_P, S_DPA, S_AL, S_AR, S_UL, S_UR, S_PL, S_PR, S_SC, S_FA, S_FLQ, S_FRQ = range(13)
-S_DA, S_DQ, S_A1, S_Q1 = 13, 14, 15, 16
-SCRATCH_ROWS = 17
+SCRATCH_ROWS = 13
 
 
 @njit(cache=True, inline="always")

@@ -11,7 +11,6 @@ import numpy as np
 from cosim.numerics.codes import LIMITER_MC
 from cosim.physics.tube_laws import ARTERY, VEIN_EPS, area
 
-SQRT3 = np.sqrt(3.0)
 
 
 def tube_pressure(law, A, A0, k, P0):

@@ -7,12 +7,13 @@ cosim starts, by default, from the steady solution under the *mean* of each pres
 
 * each vessel is a resistor for the mean flow, ``R_v = int rho K_f / A0^2 dx`` (Poiseuille-like
   friction of the momentum equation; the convective term is neglected);
-* a terminal resistance or RCR is ``R`` (``R_p + R_d``) to ``P_out``; a non-reflecting end is the
+* a terminal resistance or RCR is ``R`` (``R_p + R_d``) to ``P_out``, and so is a component
+  whose model cosim knows (:mod:`cosim.components.steady`); a non-reflecting end is the
   characteristic impedance ``rho c0 / A0`` to the end's initial pressure; a closed end carries
   no flow; a prescribed pressure fixes its node; a prescribed flow or velocity injects its mean;
 * the node pressures solve Kirchhoff's law (a linear system), and then every cell gets the
-  pressure interpolated along its vessel (``A = A(p)``) and its vessel's mean flow, and every RCR
-  capacitor its mean pressure ``P_out + Q R_d``.
+  pressure interpolated along its vessel (``A = A(p)``) and its vessel's mean flow, every RCR
+  capacitor its mean pressure ``P_out + Q R_d``, and every component its steady initial state.
 
 If a prescribed end's mean cannot be taken (a function without a period) the state stays at rest.
 """
@@ -27,7 +28,8 @@ from cosim.physics.tube_laws import VEIN, VEIN_EPS
 from cosim.solver import NetworkSolver
 
 
-def _mean(waveform, period: float | None) -> float | None:
+def mean_of(waveform, period: float | None) -> float | None:
+    """The mean of a waveform over its period (or ``period``); None if it has none."""
     if isinstance(waveform, Constant):
         return float(waveform.value)
     T = getattr(waveform, "period", None) or period
@@ -70,17 +72,17 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         cell = 0 if side == 0 else -1
         kind = cond.kind
         if kind == codes.END_FLOW:
-            q = _mean(cond.waveform, period)
+            q = mean_of(cond.waveform, period)
             if q is None:
                 return False
             b[node] += sign * q
         elif kind == codes.END_VELOCITY:
-            u = _mean(cond.waveform, period)
+            u = mean_of(cond.waveform, period)
             if u is None:
                 return False
             b[node] += sign * u * float(v.law.A0[cell])
         elif kind in (codes.END_PRESSURE, codes.END_AREA):
-            m = _mean(cond.waveform, period)
+            m = mean_of(cond.waveform, period)
             if m is None:
                 return False
             if kind == codes.END_AREA:
@@ -102,6 +104,14 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
                 Z *= (1 + rt) / (1 - rt)
             G[node, node] += 1.0 / Z
             b[node] += float(v.law.P0[cell]) / Z
+        elif kind in (codes.END_PORT_P, codes.END_PORT_Q):
+            from cosim.components.steady import steady_model
+            model = steady_model(cond, period)
+            if model is None:
+                return False
+            R, p_ref, _ = model
+            G[node, node] += 1.0 / R
+            b[node] += p_ref / R
         elif kind == codes.END_PERIODIC:
             return False
         # closed ends and zero velocities add nothing
@@ -134,6 +144,11 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
             par = cond.parameters()
             q_term = (p_nodes[node] - par[codes.PAR_POUT]) / (par[codes.PAR_R] + par[codes.PAR_RD])
             solver.end_st[e, codes.ST_PC] = par[codes.PAR_POUT] + q_term * par[codes.PAR_RD]
+        elif cond.kind in (codes.END_PORT_P, codes.END_PORT_Q):
+            from cosim.components.steady import steady_model
+            R, p_ref, start = steady_model(cond, period)
+            p = p_nodes[index[net.nodes[i][side]]]
+            cond.component.initial_parameters.update(start(p, (p - p_ref) / R))
     solver.reset_incoming_invariants()
     if solver.fixed_dt:
         solver._check_fixed_dt()

@@ -27,7 +27,9 @@ from cosim.boundary_conditions import EndCondition, Periodic
 from cosim.errors import InputError, NumericalError
 from cosim.network import END, START, Network
 from cosim.numerics import codes
+from cosim.numerics.bundles import Ends, Layout, ProbePlan, Scheme, Work
 from cosim.numerics.kinetic import SCRATCH_ROWS, max_wave_speed
+from cosim.numerics.ports import MODE_IMPLICIT, MODE_LAGGED, empty_ports
 from cosim.numerics.stepper import advance, periodic_ends, sample_probes, vessel_ends
 from cosim.physics.blood import Blood
 from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral
@@ -36,6 +38,7 @@ from cosim.vessel import Vessel
 CFL_LIMIT = {1: 1.0, 2: 1.0}
 POSITIVE_CFL = {1: 1.0, 2: 0.45}   # Courant numbers that keep areas positive (see advance_chunk)
 LIMITERS = {"minmod": codes.LIMITER_MINMOD, "mc": codes.LIMITER_MC}
+INTERFACES = {"implicit": MODE_IMPLICIT, "lagged": MODE_LAGGED}
 _SIDE_NAMES = ("start (x = 0)", "end (x = L)")
 
 
@@ -48,6 +51,7 @@ class Snapshot:
     vol: np.ndarray
     n: int
     steps_total: int
+    components: object = None   # the components' FMU states (cosim.master.ComponentSnapshot)
 
 
 class NetworkSolver:
@@ -59,17 +63,24 @@ class NetworkSolver:
     a number for all cells, an array over the packed cells, or a dict of per-vessel values
     (default: each cell's ``P0``, i.e. ``A = A0``, and no flow). ``friction`` overrides the
     blood's friction coefficient per vessel (openBF's per-vessel ``gamma_profile``).
+    ``interface`` is how vessel ends exchange with 0-D components (FMUs, :class:`~cosim.
+    components.Port` ends): ``"implicit"`` (default; no lag, :mod:`cosim.numerics.ports`) or
+    ``"lagged"`` (explicit exchange, for comparison). The components start at the first step.
     """
 
     def __init__(self, network: Network, blood: Blood, *, order: int = 2,
                  limiter: str = "minmod", dt: float | None = None, cfl: float | None = None,
                  initial_pressure=None, initial_flow=0.0,
-                 friction: dict | None = None):
+                 friction: dict | None = None, interface: str = "implicit"):
         if order not in CFL_LIMIT:
             raise InputError("unknown scheme order", key="order", value=order, allowed="1 or 2")
         if limiter not in LIMITERS:
             raise InputError("unknown limiter", key="limiter", value=limiter,
                              allowed=", ".join(LIMITERS))
+        if interface not in INTERFACES:
+            raise InputError("unknown interface", key="interface", value=interface,
+                             allowed=", ".join(INTERFACES))
+        self.interface = interface
         self.network, self.blood = network, blood
         self.order, self.limiter = order, limiter
         self.cfl_limit = CFL_LIMIT[order]
@@ -153,10 +164,27 @@ class NetworkSolver:
         self.vol = np.zeros(2 * nv)
         self.diag = np.zeros(codes.DIAG_SIZE)
         self._diag_scratch = np.zeros(codes.DIAG_SIZE)
-        self._no_plan = ((np.zeros(0, dtype=np.int64),) * 3 + (np.zeros(0),), 0,
+        self._no_plan = (ProbePlan(*(np.zeros(0, dtype=np.int64),) * 3, np.zeros(0)), 0,
                          np.zeros((1, 4, 0)))
         self._series = np.zeros((2 * nv, 1))
         self._timed = [e for e, c in self.conditions.items() if c.kind in codes.TIME_DEPENDENT]
+        self.layout = Layout(self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK,
+                             self.fP0, self.fgen, self.rA0, self.iK, self.frA0, self.fast,
+                             self.periodic, self.kf, self.gsin, self.dx, self.jptr, self.jend,
+                             float(blood.rho))
+        self.ends = Ends(self.end_kind, self.end_par, self.end_st)
+        self.scheme = Scheme(order, LIMITERS[limiter], float(self.cfl_limit))
+        self.work = Work(self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU,
+                         self._eA, self._eU, self._qsum, self.vol, self._J, self._Jlaw,
+                         self._Jwork, self.diag)
+        self._work_sampling = self.work._replace(diag=self._diag_scratch)
+        self.components = []
+        for cond in self.conditions.values():
+            comp = getattr(cond, "component", None)
+            if comp is not None and all(comp is not c for c in self.components):
+                self.components.append(comp)
+        self.ports = empty_ports(2 * nv)
+        self.components_started = not self.components
         self.steps_total = 0
         self.dt_changes = 0
         self.t_start = 0.0
@@ -239,13 +267,31 @@ class NetworkSolver:
 
     # -- stepping --------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
+        """The state (vessels, ends, counters and the components' FMU states), to redo a
+        chunk with :meth:`restore`."""
+        comps = None
+        if self.components:
+            from cosim.master import snapshot_components
+            self.start_components()
+            comps = snapshot_components(self)
         return Snapshot(self.A.copy(), self.Q.copy(), self.end_st.copy(), self.diag.copy(),
-                        self.vol.copy(), self.n, self.steps_total)
+                        self.vol.copy(), self.n, self.steps_total, comps)
 
     def restore(self, s: Snapshot):
         self.A[:], self.Q[:], self.end_st[:], self.diag[:], self.vol[:] = (
             s.A, s.Q, s.end_state, s.diag, s.vol)
         self.n, self.steps_total = s.n, s.steps_total
+        if s.components is not None:
+            from cosim.master import restore_components
+            restore_components(self, s.components)
+
+    def start_components(self):
+        """Start (instantiate or reset, initialize) the FMU components at the current state;
+        done once, before the first step."""
+        if not self.components_started:
+            from cosim.master import start_components
+            start_components(self)
+            self.components_started = True
 
     def _fill_series(self, m: int):
         if self._series.shape[1] < m + 1:
@@ -254,26 +300,22 @@ class NetworkSolver:
             times = self.t_start + (self.n + np.arange(m + 1)) * self.dt
             for e in self._timed:
                 self._series[e, :m + 1] = self.conditions[e].waveform(times)
-
-    def _args(self):
-        return (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0,
-                self.fgen, self.rA0, self.iK, self.frA0, self.fast, self.periodic, self.blood.rho, self.kf,
-                self.gsin, self.dx)
+        if self.components:
+            from cosim.master import fill_input_series
+            fill_input_series(self, m)
 
     def advance(self, m: int, plan=None, sample_every: int = 0, samples=None):
         """Advance by m steps, recording the probes of ``plan`` into ``samples`` every
         ``sample_every`` steps. Raises NumericalError on failure (state: last good step)."""
         if m <= 0:
             return
+        self.start_components()
         self._fill_series(m)
         if plan is None:
             plan, sample_every, samples = self._no_plan
         status, k, v, where, value = advance(
-            self.A, self.Q, *self._args(), self.dt, m, self.order, LIMITERS[self.limiter],
-            self.cfl_limit, self.end_kind, self.end_par, self.end_st, self._series, self.jptr,
-            self.jend, self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU,
-            self._eA, self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag,
-            sample_every, *plan, samples)
+            self.A, self.Q, self.layout, self.ends, self._series, self.scheme, self.work,
+            self.ports, self.dt, m, self.t_start, self.n, sample_every, plan, samples)
         self.n += k
         self.steps_total += k
         if status != codes.OK:
@@ -320,6 +362,9 @@ class NetworkSolver:
                 hint="the condition may have no subcritical end state (a prescribed flow "
                      "beyond what the vessel can carry at |u| < c, or a pressure outside the "
                      "tube law's range)")
+        if status in (codes.FAIL_FMU, codes.FAIL_COUPLING):
+            from cosim.master import component_error
+            raise component_error(self, status, v, where, t_fail)
         if status == codes.FAIL_JUNCTION:
             j = self.network.junctions[where]
             members = ", ".join(self.names[i] for i, _ in j.ends)
@@ -373,15 +418,12 @@ class NetworkSolver:
     # -- observation -----------------------------------------------------------------------
     def refresh_end_states(self):
         """Compute the end states (A*, u*) of every vessel end in the current state."""
+        self.start_components()
         values = np.zeros(2 * len(self.names))
         for e in self._timed:
             values[e] = float(self.conditions[e].waveform(np.array([self.t]))[0])
-        st, v, where, _ = vessel_ends(
-            self.A, self.Q, self.off, self.law, self.A0, self.K, self.P0, self.fast,
-            self.periodic, self.blood.rho, self.gsin, self.dx, self.order,
-            LIMITERS[self.limiter], self.end_kind, self.end_par, self.end_st, values, 0.0,
-            self.jptr, self.jend, self._S, self.endA, self.endU, self._eA, self._eU, self._J,
-            self._Jlaw, self._Jwork, self._diag_scratch)
+        st, v, where, _ = vessel_ends(self.A, self.Q, self.layout, self.ends, values, 0.0,
+                                      self.t, self.scheme, self._work_sampling, self.ports)
         if st != codes.OK:
             self._raise(st, v, where, math.nan, in_step=False)
         periodic_ends(self.A, self.Q, self.off, self.periodic, self.endA, self.endU)
@@ -399,14 +441,13 @@ class NetworkSolver:
             j = int(np.clip(np.searchsorted(nodes, xk, side="right") - 1, 0, len(nodes) - 2))
             lo[k], hi[k] = j, j + 1
             w[k] = (xk - nodes[j]) / (nodes[j + 1] - nodes[j])
-        return vessel_index, lo, hi, w
+        return ProbePlan(vessel_index, lo, hi, w)
 
     def sample(self, plan) -> np.ndarray:
         """(4, probes) array of A, Q, u, P [SI] at the probes of a :meth:`probe_plan`."""
         self.refresh_end_states()
-        out = np.empty((4, len(plan[0])))
-        sample_probes(self.A, self.Q, self.off, self.law, self.A0, self.K, self.P0, self.endA,
-                      self.endU, *plan, out)
+        out = np.empty((4, len(plan.vessel)))
+        sample_probes(self.A, self.Q, self.layout, self.endA, self.endU, plan, out)
         return out
 
     def volume(self) -> float:
@@ -427,7 +468,11 @@ class NetworkSolver:
         return float(self.end_st[e, codes.ST_PC]) if self.end_kind[e] == codes.END_RCR else None
 
     def counters(self) -> dict:
-        return {
+        extra = {}
+        if self.components:
+            from cosim.master import component_counters
+            extra = {"components": component_counters(self)}
+        return extra | {
             "steps": int(self.steps_total),
             "dt": self.dt,
             "dt_changes": int(self.dt_changes),

@@ -15,6 +15,11 @@ END_RCR = 7             # three-element Windkessel: p = P_C + R_p q, C dP_C/dt =
 END_PERIODIC = 8        # the two ends of the vessel are joined (verification only)
 END_JUNCTION = 9        # the end meets other vessels at a node (cosim.numerics.junctions)
 END_REFLECTION = 10     # incoming characteristic = initial value - R_t (outgoing - initial)
+END_PORT_P = 11         # a component's port that takes the flow q and returns the pressure:
+#                         p = a + b (q - q_ref), the affine response (a, b, q_ref) in the
+#                         parameter row, filled by the interface solve (cosim.numerics.ports)
+END_PORT_Q = 12         # a component's port that takes the pressure p and returns the flow:
+#                         q = a + g (p - p_ref), (a, g, p_ref) in the parameter row
 
 TIME_DEPENDENT = (END_FLOW, END_PRESSURE, END_AREA, END_VELOCITY)
 
@@ -24,6 +29,9 @@ PAR_RD = 1         # RCR: R_d [Pa s/m^3]
 PAR_C = 2          # RCR: C [m^3/Pa]
 PAR_POUT = 3       # RESISTANCE, RCR: P_out [Pa]
 PAR_RT = 0         # REFLECTION: reflection coefficient R_t [-]
+PAR_A = 0          # PORT_P, PORT_Q: the component's output at the reference input
+PAR_SLOPE = 1      # PORT_P, PORT_Q: d(output)/d(input) of the affine response
+PAR_REF = 2        # PORT_P, PORT_Q: the reference input
 ST_PC = 0          # RCR: capacitor pressure P_C [Pa]
 ST_WIN = 1         # NONREFLECTING, REFLECTION: the initial incoming invariant [m/s]
 ST_WOUT = 2        # REFLECTION: the initial outgoing invariant [m/s]
@@ -39,6 +47,8 @@ FAIL_AREA = 2      # negative, NaN or out-of-range area, or NaN flow, in a cell
 FAIL_NEWTON = 3    # a vessel-end solve did not converge
 FAIL_EDGE = 4      # a reconstructed edge area is not positive
 FAIL_JUNCTION = 5  # a junction solve did not converge
+FAIL_FMU = 6       # an FMU call returned Discard, Error or Fatal (where = component)
+FAIL_COUPLING = 7  # the interface solve with a component did not converge (where = component)
 
 # Rows of the diagnostics array.
 DIAG_COURANT = 0     # largest Courant number dt max(|u| + sqrt3 gamma) / dx seen

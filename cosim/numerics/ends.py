@@ -17,6 +17,10 @@ together with one of (``q = side A* u*`` is the flow *into* a terminal, ``Q* = A
 * REFLECTION:     ``u* - side I(A*) = W_in - R_t (W - W_out)`` (openBF's ``Rt`` outlet; ``W_in``,
   ``W_out``: the initial incoming and outgoing invariants; ``R_t = 0`` is NONREFLECTING)
 * RESISTANCE:     ``p(A*) = P_out + R q``       (`eq:bound_FEM`, with the tube law of ERRATA item 1)
+* PORT_P:         ``p(A*) = a + b (q - q_ref)``  (a component that takes the flow and returns
+  the pressure; the affine response comes from the interface solve, :mod:`cosim.numerics.ports`)
+* PORT_Q:         ``q = a + g (p(A*) - p_ref)``   (a component that takes the pressure and
+  returns the flow)
 * RCR:            ``p(A*) = P_C(tau; q) + R_p q`` (`eq:alg_RA_solve_Av`), where
   ``P_C(tau; q) = P_out + q R_d + (P_C^n - P_out - q R_d) exp(-tau / (R_d C))`` is the exact
   capacitor pressure after holding ``q`` for ``tau`` (``tau = 0`` in the first stage of a step,
@@ -35,8 +39,9 @@ import math
 from cosim._jit import njit
 
 from cosim.numerics.codes import (
-    END_AREA, END_FLOW, END_NONREFLECTING, END_PRESSURE, END_RCR, END_REFLECTION, END_RESISTANCE,
-    END_VELOCITY, PAR_C, PAR_POUT, PAR_R, PAR_RD, PAR_RT, ST_PC, ST_WIN, ST_WOUT,
+    END_AREA, END_FLOW, END_NONREFLECTING, END_PORT_P, END_PORT_Q, END_PRESSURE, END_RCR,
+    END_REFLECTION, END_RESISTANCE, END_VELOCITY, PAR_A, PAR_C, PAR_POUT, PAR_R, PAR_RD, PAR_REF,
+    PAR_RT, PAR_SLOPE, ST_PC, ST_WIN, ST_WOUT,
 )
 from cosim.physics.tube_laws import area_in_range, dp_dA, invariant_integral, pressure, wave_speed2
 
@@ -51,6 +56,8 @@ def terminal_pressure(kind, par, st, q, tau, value):
         return value, 0.0
     if kind == END_RESISTANCE:
         return par[PAR_POUT] + par[PAR_R] * q, par[PAR_R]
+    if kind == END_PORT_P:
+        return par[PAR_A] + par[PAR_SLOPE] * (q - par[PAR_REF]), par[PAR_SLOPE]
     # RCR
     rp = par[PAR_R]
     rd = par[PAR_RD]
@@ -78,8 +85,13 @@ def _residual(kind, side, A, W, law, A0, K, P0, rho, par, st, value, tau):
     if kind == END_REFLECTION:
         return (W - 2.0 * side * I - st[ST_WIN] + par[PAR_RT] * (W - st[ST_WOUT]),
                 -2.0 * side * c / A)
-    # pressure-type ends
     q = side * A * u
+    if kind == END_PORT_Q:
+        p = pressure(law, A, A0, K, P0)
+        g = par[PAR_SLOPE]
+        return (q - par[PAR_A] - g * (p - par[PAR_REF]),
+                side * u - c - g * dp_dA(law, A, A0, K))
+    # pressure-type ends
     pt, dpt = terminal_pressure(kind, par, st, q, tau, value)
     return pressure(law, A, A0, K, P0) - pt, dp_dA(law, A, A0, K) - dpt * (side * u - c)
 

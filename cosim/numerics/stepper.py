@@ -15,10 +15,15 @@ A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 3. every vessel's face fluxes and right-hand side, independently.
 
 Time-dependent end data are passed as values at the step times of the chunk
-(``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. The loop
-stops at the first failure and returns its status and place; the state then holds the last good
-step. The CFL condition ``dt max(|u| + sqrt(3) gamma)/dx <= cfl_limit`` is checked at every step
+(``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. Ends
+coupled to 0-D components (FMUs) exchange with them in the same phase
+(:mod:`cosim.numerics.ports`), and the components step after the vessels' update. The loop stops
+at the first failure and returns its status and place; the state then holds the last good step.
+The CFL condition ``dt max(|u| + sqrt(3) gamma)/dx <= cfl_limit`` is checked at every step
 before the update.
+
+Arguments are bundled (:mod:`cosim.numerics.bundles`): ``lay`` the packed network, ``ends`` the
+end conditions, ``work`` scratch and outputs, ``ports`` the 0-D components, ``sch`` the scheme.
 """
 
 from __future__ import annotations
@@ -30,10 +35,14 @@ from cosim._jit import njit
 
 from cosim.numerics.codes import (
     DIAG_COURANT, DIAG_JUNCTION, DIAG_NEWTON, DIAG_NEWTON_MAX, END_JUNCTION, END_PERIODIC,
-    FAIL_AREA, FAIL_CFL, FAIL_JUNCTION, FAIL_NEWTON, OK,
+    END_PORT_P, END_PORT_Q, FAIL_AREA, FAIL_CFL, FAIL_JUNCTION, FAIL_NEWTON, OK,
 )
 from cosim.numerics.ends import commit_end, end_state
 from cosim.numerics.junctions import solve_junction
+from cosim.numerics.ports import (
+    CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_components, current_response,
+    gather_inputs, port_input, solve_interface,
+)
 from cosim.numerics.kinetic import (
     S_AL, S_AR, S_FA, S_UL, S_UR, assemble, boundary_face_flux, edges, interior_fluxes,
     pressure_integral, rhs_first_order_uniform, rhs_second_order_uniform,
@@ -43,14 +52,26 @@ from cosim.physics.tube_laws import ARTERY, area_in_range, pressure
 
 
 @njit(cache=True)
-def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order, limiter,
-                end_kind, end_par, end_st, values, tau, jptr, jend, S, endA, endU, eA, eU, J,
-                Jlaw, Jwork, diag):
+def vessel_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
     """Phases 1 and 2: edge states of every vessel, then the state at every vessel end.
 
+    ``values[e]``: the prescribed value of a time-dependent end at the stage time; ``tau``: 0 at
+    the first stage (time ``t_n``), ``dt`` at the second (time ``t_n + dt``).
     Returns (status, vessel, where, max over vessels of (|u| + sqrt3 gamma)/dx [1/s]) with the
     rate of the general-path vessels only (fast vessels report theirs in phase 3).
     """
+    off = lay.off
+    law = lay.law
+    A0 = lay.A0
+    K = lay.K
+    P0 = lay.P0
+    rho = lay.rho
+    S = work.S
+    eA = work.eA
+    eU = work.eU
+    endA = work.endA
+    endU = work.endU
+    diag = work.diag
     nv = off.shape[0] - 1
     rate = 0.0
     # phase 1: edge states
@@ -58,7 +79,7 @@ def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order,
         lo = off[v]
         hi = off[v + 1]
         f0 = lo + v
-        if fast[v]:
+        if lay.fast[v]:
             for e, i in ((2 * v, lo), (2 * v + 1, hi - 1)):
                 if not (A[i] > 0.0):
                     return FAIL_AREA, v, i - lo, rate
@@ -67,26 +88,35 @@ def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order,
             continue
         Sv = S[:, f0:f0 + hi - lo + 1]
         st, where, smax = edges(A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho,
-                                gsin[v], dx[v], order, limiter, periodic[v], Sv)
+                                lay.gsin[v], lay.dx[v], sch.order, sch.limiter, lay.periodic[v],
+                                Sv)
         if st != OK:
             return st, v, where, rate
-        if smax / dx[v] > rate:
-            rate = smax / dx[v]
+        if smax / lay.dx[v] > rate:
+            rate = smax / lay.dx[v]
         n = hi - lo
         eA[2 * v] = Sv[S_AL, 0]
         eU[2 * v] = Sv[S_UL, 0]
         eA[2 * v + 1] = Sv[S_AR, n - 1]
         eU[2 * v + 1] = Sv[S_UR, n - 1]
-    # phase 2: vessel ends -- end conditions, then junctions
+    # phase 2: vessel ends -- end conditions, components, then junctions
+    lagged = ports.mode[0] == MODE_LAGGED
+    external = ports.mode[1] != 0
     for e in range(2 * nv):
-        kind = end_kind[e]
+        kind = ends.kind[e]
         if kind == END_JUNCTION or kind == END_PERIODIC:
             continue
+        port = kind == END_PORT_P or kind == END_PORT_Q
+        if port:
+            if tau == 0.0 or lagged:
+                current_response(ports, e, ends.par[e], lagged)
+            elif not external:
+                continue          # solved with its component below
         v = e // 2
         i = off[v] if e % 2 == 0 else off[v + 1] - 1
         side = -1.0 if e % 2 == 0 else 1.0
         a, u, it, ok = end_state(kind, side, eA[e], eU[e], law[v], A0[i], K[i], P0[i], rho,
-                                 end_par[e], end_st[e], values[e], tau)
+                                 ends.par[e], ends.st[e], values[e], tau)
         diag[DIAG_NEWTON] += it
         if it > diag[DIAG_NEWTON_MAX]:
             diag[DIAG_NEWTON_MAX] = it
@@ -94,28 +124,45 @@ def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order,
             return FAIL_NEWTON, v, e % 2, rate
         endA[e] = a
         endU[e] = u
-    for j in range(jptr.shape[0] - 1):
+        if port:
+            x = port_input(kind, side, a, u, law[v], A0[i], K[i], P0[i])
+            ports.end_num[e, NUM_X1 if tau == 0.0 else NUM_X2] = x
+    if tau > 0.0 and not lagged and not external:
+        for c in range(ports.comp_version.shape[0]):
+            st, it = solve_interface(c, ports, t_n, tau, off, law, A0, K, P0, rho, ends.kind,
+                                     ends.par, ends.st, eA, eU, endA, endU)
+            ports.comp_count[c, CNT_ITER] += it
+            if it > ports.comp_count[c, CNT_MAX_ITER]:
+                ports.comp_count[c, CNT_MAX_ITER] = it
+            if st != OK:
+                e = ports.comp_end[ports.comp_ptr[c]]
+                if st == FAIL_NEWTON:
+                    e = ports.fail[3]
+                    return FAIL_NEWTON, e // 2, e % 2, rate
+                return st, e // 2, c, rate
+    J = work.J
+    for j in range(lay.jptr.shape[0] - 1):
         m = 0
-        for p in range(jptr[j], jptr[j + 1]):
-            e = jend[p]
+        for p in range(lay.jptr[j], lay.jptr[j + 1]):
+            e = lay.jend[p]
             v = e // 2
             i = off[v] if e % 2 == 0 else off[v + 1] - 1
             J[0, m] = -1.0 if e % 2 == 0 else 1.0
-            Jlaw[m] = law[v]
+            work.Jlaw[m] = law[v]
             J[1, m] = A0[i]
             J[2, m] = K[i]
             J[3, m] = P0[i]
             J[4, m] = eA[e]
             J[5, m] = eU[e]
             m += 1
-        it, ok = solve_junction(m, J[0], Jlaw, J[1], J[2], J[3], J[4], J[5], rho, J[6], J[7],
-                                J[8], Jwork)
+        it, ok = solve_junction(m, J[0], work.Jlaw, J[1], J[2], J[3], J[4], J[5], rho, J[6],
+                                J[7], J[8], work.Jwork)
         diag[DIAG_JUNCTION] += it
         if not ok:
-            return FAIL_JUNCTION, jend[jptr[j]] // 2, j, rate
+            return FAIL_JUNCTION, lay.jend[lay.jptr[j]] // 2, j, rate
         m = 0
-        for p in range(jptr[j], jptr[j + 1]):
-            e = jend[p]
+        for p in range(lay.jptr[j], lay.jptr[j + 1]):
+            e = lay.jend[p]
             endA[e] = J[6, m]
             endU[e] = J[7, m]
             m += 1
@@ -123,20 +170,28 @@ def vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx, order,
 
 
 @njit(cache=True)
-def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic,
-             rho, kf, gsin, dx,
-             order, limiter, end_kind, end_par, end_st, values, tau, jptr, jend, S, dA, dQ,
-             endA, endU, eA, eU, J, Jlaw, Jwork, diag):
-    """L(U) for the whole network into dA, dQ; end states into endA, endU.
+def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
+    """L(U) for the whole network into work.dA, work.dQ; end states into work.endA, endU.
 
     Returns (status, vessel, where, max over vessels of (|u| + sqrt3 gamma)/dx [1/s]).
-    ``where`` is a cell (area failures), an end side 0/1 (end Newton) or a junction index.
+    ``where`` is a cell (area failures), an end side 0/1 (end Newton), a junction index or a
+    component index (FMU failures).
     """
-    st, v, where, rate = vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx,
-                                     order, limiter, end_kind, end_par, end_st, values, tau,
-                                     jptr, jend, S, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
+    st, v, where, rate = vessel_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports)
     if st != OK:
         return st, v, where, rate
+    off = lay.off
+    law = lay.law
+    A0 = lay.A0
+    K = lay.K
+    P0 = lay.P0
+    rho = lay.rho
+    endA = work.endA
+    endU = work.endU
+    dA = work.dA
+    dQ = work.dQ
+    order = sch.order
+    limiter = sch.limiter
     nv = off.shape[0] - 1
     # phase 3: fluxes and right-hand sides, vessel by vessel
     for v in range(nv):
@@ -148,54 +203,56 @@ def evaluate(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast,
         ul = endU[2 * v]
         ar = endA[2 * v + 1]
         ur = endU[2 * v + 1]
-        if fast[v]:
+        kf = lay.kf[v]
+        dx = lay.dx[v]
+        if lay.fast[v]:
             fal = al * ul
             far = ar * ur
             fql = fal * ul + pressure_integral(law[v], al, A0[lo], K[lo], rho)
             fqr = far * ur + pressure_integral(law[v], ar, A0[hi - 1], K[hi - 1], rho)
-            if order == 1 and not (law[v] == ARTERY and fgen[f0:f0 + n + 1].any()):
+            if order == 1 and not (law[v] == ARTERY and lay.fgen[f0:f0 + n + 1].any()):
                 st, where, smax = rhs_first_order_uniform(
-                    A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf[v], dx[v],
+                    A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf, dx,
                     fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             elif law[v] == ARTERY:
                 st, where, smax = rhs_artery(
-                    A[lo:hi], Q[lo:hi], rA0[lo:hi], K[lo:hi], iK[lo:hi], P0[lo:hi],
-                    frA0[f0:f0 + n + 1],
-                    fK[f0:f0 + n + 1], fP0[f0:f0 + n + 1], fgen[f0:f0 + n + 1], rho, kf[v],
-                    dx[v], order, limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
+                    A[lo:hi], Q[lo:hi], lay.rA0[lo:hi], K[lo:hi], lay.iK[lo:hi], P0[lo:hi],
+                    lay.frA0[f0:f0 + n + 1], lay.fK[f0:f0 + n + 1], lay.fP0[f0:f0 + n + 1],
+                    lay.fgen[f0:f0 + n + 1], rho, kf, dx, order, limiter, fal, fql, far, fqr,
+                    dA[lo:hi], dQ[lo:hi])
             else:
                 st, where, smax = rhs_second_order_uniform(
-                    A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf[v],
-                    dx[v], limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
+                    A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf,
+                    dx, limiter, fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             if st != OK:
                 return st, v, where, rate
-            if smax / dx[v] > rate:
-                rate = smax / dx[v]
+            if smax / dx > rate:
+                rate = smax / dx
             continue
-        Sv = S[:, f0:f0 + n + 1]
-        interior_fluxes(law[v], A0[lo:hi], K[lo:hi], fA0[f0:f0 + n + 1], fK[f0:f0 + n + 1],
-                        fP0[f0:f0 + n + 1], fgen[f0:f0 + n + 1], rho, periodic[v], Sv)
-        if not periodic[v]:
+        Sv = work.S[:, f0:f0 + n + 1]
+        interior_fluxes(law[v], A0[lo:hi], K[lo:hi], lay.fA0[f0:f0 + n + 1],
+                        lay.fK[f0:f0 + n + 1], lay.fP0[f0:f0 + n + 1], lay.fgen[f0:f0 + n + 1],
+                        rho, lay.periodic[v], Sv)
+        if not lay.periodic[v]:
             boundary_face_flux(law[v], al, ul, A0[lo], K[lo], rho, 0, Sv)
             boundary_face_flux(law[v], ar, ur, A0[hi - 1], K[hi - 1], rho, n, Sv)
         else:
             endA[2 * v] = endA[2 * v + 1] = 1.0
             endU[2 * v] = endU[2 * v + 1] = Sv[S_FA, 0]
-        assemble(Q[lo:hi], kf[v], dx[v], Sv, dA[lo:hi], dQ[lo:hi])
+        assemble(Q[lo:hi], kf, dx, Sv, dA[lo:hi], dQ[lo:hi])
     return OK, -1, -1, rate
 
 
 @njit(cache=True)
-def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic,
-            rho, kf, gsin, dx, dt,
-            n_steps, order, limiter, cfl_limit, end_kind, end_par, end_st, series, jptr, jend, S,
-            dA, dQ, A1, Q1, endA, endU, eA, eU, qsum, vol, J, Jlaw, Jwork, diag,
-            sample_every, pv, plo, phi, pw, samples):
-    """Advance (A, Q) in place by n_steps steps of size dt.
+def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0, sample_every,
+            plan, samples):
+    """Advance (A, Q) in place by n_steps steps of size dt, from t = t_start + n0 dt.
 
-    ``vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x). With
-    ``sample_every > 0`` the probes of the plan (pv, plo, phi, pw; see :func:`sample_probes`)
-    are recorded into ``samples[j]`` after every ``sample_every`` steps.
+    ``series[e, k]``: the time-dependent end values at t_start + (n0 + k) dt.
+    ``work.vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x). With
+    ``sample_every > 0`` the probes of the plan (:class:`~cosim.numerics.bundles.ProbePlan`) are
+    recorded into ``samples[j]`` after every ``sample_every`` steps. Components (``ports``) step
+    after the vessels, with the inputs the vessels delivered over the step.
     Returns (status, steps taken, vessel, where, value); ``value`` is the largest
     (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure, the failing area [m^2] when an updated
     area leaves its tube law's range, NaN otherwise. ``samples[:steps taken // sample_every]``
@@ -203,55 +260,67 @@ def advance(A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, 
     for the error message, but the step is not counted).
     """
     nc = A.shape[0]
-    ne = end_kind.shape[0]
+    ne = ends.kind.shape[0]
+    off = lay.off
+    dA = work.dA
+    dQ = work.dQ
+    A1 = work.A1
+    Q1 = work.Q1
+    qsum = work.qsum
+    diag = work.diag
+    external = ports.mode[1] != 0
     for k in range(n_steps):
-        st, v, where, rate = evaluate(
-            A, Q, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic, rho,
-            kf, gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k], 0.0, jptr, jend, S, dA, dQ,
-            endA, endU, eA, eU, J, Jlaw, Jwork, diag)
+        t_n = t_start + (n0 + k) * dt
+        st = gather_inputs(ports, k)
+        if st != OK:
+            return st, k, ports.comp_end[ports.comp_ptr[ports.fail[0]]] // 2, ports.fail[0], \
+                math.nan
+        st, v, where, rate = evaluate(A, Q, lay, ends, series[:, k], 0.0, t_n, sch, work, ports)
         if st != OK:
             return st, k, v, where, math.nan
         courant = dt * rate
         if courant > diag[DIAG_COURANT]:
             diag[DIAG_COURANT] = courant
-        if courant > cfl_limit:
+        if courant > sch.cfl_limit:
             return FAIL_CFL, k, -1, -1, rate
         for e in range(ne):
-            qsum[e] = endA[e] * endU[e]
+            qsum[e] = work.endA[e] * work.endU[e]
         for i in range(nc):
             A1[i] = A[i] + dt * dA[i]
             Q1[i] = Q[i] + dt * dQ[i]
-        if order == 2:
-            st, v, where, rate = evaluate(
-                A1, Q1, off, law, A0, K, P0, fA0, fK, fP0, fgen, rA0, iK, frA0, fast, periodic, rho,
-                kf, gsin, dx, order, limiter, end_kind, end_par, end_st, series[:, k + 1], dt, jptr, jend,
-                S, dA, dQ, endA, endU, eA, eU, J, Jlaw, Jwork, diag)
+        if sch.order == 2:
+            st, v, where, rate = evaluate(A1, Q1, lay, ends, series[:, k + 1], dt, t_n, sch,
+                                          work, ports)
             if st != OK:
                 return st, k, v, where, math.nan
             for i in range(nc):
                 A1[i] = 0.5 * (A[i] + A1[i] + dt * dA[i])
                 Q1[i] = 0.5 * (Q[i] + Q1[i] + dt * dQ[i])
             for e in range(ne):
-                qsum[e] = 0.5 * (qsum[e] + endA[e] * endU[e])
+                qsum[e] = 0.5 * (qsum[e] + work.endA[e] * work.endU[e])
         for vv in range(off.shape[0] - 1):
             for i in range(off[vv], off[vv + 1]):
-                if not (area_in_range(law[vv], A1[i], A0[i]) and math.isfinite(Q1[i])):
+                if not (area_in_range(lay.law[vv], A1[i], lay.A0[i]) and math.isfinite(Q1[i])):
                     return FAIL_AREA, k, vv, i - off[vv], A1[i]
+        if not external:
+            st = commit_components(ports, t_n, dt, sch.order)
+            if st != OK:
+                c = ports.fail[0]
+                return st, k, ports.comp_end[ports.comp_ptr[c]] // 2, c, math.nan
         for i in range(nc):
             A[i] = A1[i]
             Q[i] = Q1[i]
         for e in range(ne):
-            commit_end(end_kind[e], -1.0 if e % 2 == 0 else 1.0, end_par[e], end_st[e], qsum[e], dt)
-            vol[e] += dt * qsum[e]
+            commit_end(ends.kind[e], -1.0 if e % 2 == 0 else 1.0, ends.par[e], ends.st[e],
+                       qsum[e], dt)
+            work.vol[e] += dt * qsum[e]
         if sample_every > 0 and (k + 1) % sample_every == 0:
-            st, v, where, _ = vessel_ends(A, Q, off, law, A0, K, P0, fast, periodic, rho, gsin, dx,
-                                          order, limiter, end_kind, end_par, end_st,
-                                          series[:, k + 1], 0.0, jptr, jend, S, endA, endU, eA,
-                                          eU, J, Jlaw, Jwork, diag)
+            st, v, where, _ = vessel_ends(A, Q, lay, ends, series[:, k + 1], 0.0, t_n + dt, sch,
+                                          work, ports)
             if st != OK:
                 return st, k, v, where, math.nan
-            periodic_ends(A, Q, off, periodic, endA, endU)
-            sample_probes(A, Q, off, law, A0, K, P0, endA, endU, pv, plo, phi, pw,
+            periodic_ends(A, Q, off, lay.periodic, work.endA, work.endU)
+            sample_probes(A, Q, lay, work.endA, work.endU, plan,
                           samples[(k + 1) // sample_every - 1])
     return OK, n_steps, -1, -1, 0.0
 
@@ -268,15 +337,16 @@ def periodic_ends(A, Q, off, periodic, endA, endU):
 
 
 @njit(cache=True)
-def sample_probes(A, Q, off, law, A0, K, P0, endA, endU, pv, plo, phi, pw, out):
-    """A, Q, u, P at probes into out (4, probes): probe k lies between nodes plo[k] and phi[k]
-    of vessel pv[k] with weight pw[k] on phi; node 0 is the end at x = 0, node n + 1 the end at
-    x = L, node j the centre of cell j - 1."""
-    for k in range(pv.shape[0]):
-        v = pv[k]
+def sample_probes(A, Q, lay, endA, endU, plan, out):
+    """A, Q, u, P at probes into out (4, probes): probe k lies between nodes plan.lo[k] and
+    plan.hi[k] of vessel plan.vessel[k] with weight plan.w[k] on hi; node 0 is the end at
+    x = 0, node n + 1 the end at x = L, node j the centre of cell j - 1."""
+    off = lay.off
+    for k in range(plan.vessel.shape[0]):
+        v = plan.vessel[k]
         n = off[v + 1] - off[v]
         acc = np.zeros(4)
-        for node, w in ((plo[k], 1.0 - pw[k]), (phi[k], pw[k])):
+        for node, w in ((plan.lo[k], 1.0 - plan.w[k]), (plan.hi[k], plan.w[k])):
             if node == 0:
                 a, u, c = endA[2 * v], endU[2 * v], off[v]
             elif node == n + 1:
@@ -287,6 +357,6 @@ def sample_probes(A, Q, off, law, A0, K, P0, endA, endU, pv, plo, phi, pw, out):
             acc[0] += w * a
             acc[1] += w * a * u
             acc[2] += w * u
-            acc[3] += w * pressure(law[v], a, A0[c], K[c], P0[c])
+            acc[3] += w * pressure(lay.law[v], a, lay.A0[c], lay.K[c], lay.P0[c])
         for r in range(4):
             out[r, k] = acc[r]

@@ -39,10 +39,9 @@ def _compiled_rhs(s: VesselSolver, values=(2e-5, 1.2e4), tau=0.0):
     """The compiled L(U) of a one-vessel solver; returns dA, dQ and the end states it used."""
     n = s.vessel.n_cells
     dA, dQ = np.zeros(n), np.zeros(n)
-    st, v, where, rate = evaluate(
-        s.A, s.Q, *s._args(), s.order, LIMITERS[s.limiter], s.end_kind, s.end_par, s.end_st,
-        np.array(values, dtype=float), tau, s.jptr, s.jend, s._S, dA, dQ, s.endA, s.endU, s._eA,
-        s._eU, s._J, s._Jlaw, s._Jwork, s.diag.copy())
+    work = s.work._replace(dA=dA, dQ=dQ, diag=s.diag.copy())
+    st, v, where, rate = evaluate(s.A, s.Q, s.layout, s.ends, np.array(values, dtype=float),
+                                  tau, s.t, s.scheme, work, s.ports)
     assert st == codes.OK
     return dA, dQ, ((s.endA[0], s.endU[0]), (s.endA[1], s.endU[1]))
 

@@ -1,0 +1,180 @@
+"""FMI C functions called from compiled code through their addresses.
+
+fmpy loads an FMU's shared library and instantiates it; the compiled master loop then calls the
+FMU's own ``fmi2SetReal``, ``fmi2DoStep``, ... (or their FMI 3.0 equivalents) directly, through
+the function addresses that :class:`cosim.components.FMUComponent` reads from the loaded library.
+An address is an ``int64`` argument of the kernel, so the machine code does not depend on where a
+library was loaded and stays cacheable. Each call here costs a few nanoseconds beyond the FMU's
+own work (a Python-level fmpy call costs microseconds).
+
+Every pointer argument (instance, value-reference and value arrays, FMU-state handles) is passed
+as an integer address; C ``bool`` arguments are passed as 32-bit integers (0 or 1), which the
+x86-64 and AArch64 calling conventions read the same way. Every function returns the FMI status
+(0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal).
+
+Function slots (rows of a component's address table) and the two FMI versions:
+
+=============  =================================  =====================================
+slot           FMI 2.0                            FMI 3.0
+=============  =================================  =====================================
+FN_SET         fmi2SetReal                        fmi3SetFloat64
+FN_GET         fmi2GetReal                        fmi3GetFloat64
+FN_STEP        fmi2DoStep                         fmi3DoStep
+FN_GET_STATE   fmi2GetFMUstate                    fmi3GetFMUState
+FN_SET_STATE   fmi2SetFMUstate                    fmi3SetFMUState
+FN_DERIV       fmi2GetDirectionalDerivative       fmi3GetDirectionalDerivative
+=============  =================================  =====================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+from cosim._jit import njit
+
+FN_SET, FN_GET, FN_STEP, FN_GET_STATE, FN_SET_STATE, FN_DERIV = range(6)
+FN_SLOTS = 6
+FMI2, FMI3 = 2, 3
+
+_I32 = ir.IntType(32)
+_I64 = ir.IntType(64)
+_PTR = ir.IntType(8).as_pointer()
+_DBL = ir.DoubleType()
+
+# argument kinds of the C signatures: p pointer, n size_t, d double, b bool (as int32)
+_LL = {"p": _PTR, "n": _I64, "d": _DBL, "b": _I32}
+
+
+def _signature_and_codegen(kinds: str):
+    argtys = [types.float64 if k == "d" else types.int64 for k in kinds]
+    sig = types.int32(types.int64, *argtys)
+
+    def codegen(context, builder, signature, llargs):
+        fnty = ir.FunctionType(_I32, [_LL[k] for k in kinds])
+        fn = builder.inttoptr(llargs[0], fnty.as_pointer())
+        cargs = []
+        for k, v in zip(kinds, llargs[1:]):
+            if k == "p":
+                cargs.append(builder.inttoptr(v, _PTR))
+            elif k == "b":
+                cargs.append(builder.trunc(v, _I32))
+            else:
+                cargs.append(v)
+        return builder.call(fn, cargs)
+
+    return sig, codegen
+
+
+def _caller(kinds: str):
+    """An intrinsic ``f(address, *args) -> int32`` that calls the C function at ``address``
+    with the C signature ``int (kinds...)``; pointers and sizes are given as int64. (numba's
+    intrinsics take a fixed number of arguments, hence one definition per arity.)"""
+    n = len(kinds)
+    if n == 2:
+        @intrinsic
+        def call(typingctx, addr, a, b):
+            return _signature_and_codegen(kinds)
+    elif n == 4:
+        @intrinsic
+        def call(typingctx, addr, a, b, c, d):
+            return _signature_and_codegen(kinds)
+    elif n == 5:
+        @intrinsic
+        def call(typingctx, addr, a, b, c, d, e):
+            return _signature_and_codegen(kinds)
+    elif n == 7:
+        @intrinsic
+        def call(typingctx, addr, a, b, c, d, e, f, g):
+            return _signature_and_codegen(kinds)
+    elif n == 8:
+        @intrinsic
+        def call(typingctx, addr, a, b, c, d, e, f, g, h):
+            return _signature_and_codegen(kinds)
+    elif n == 9:
+        @intrinsic
+        def call(typingctx, addr, a, b, c, d, e, f, g, h, i):
+            return _signature_and_codegen(kinds)
+    else:  # pragma: no cover - programming error
+        raise ValueError(kinds)
+    return call
+
+
+_c_p_p_n_p = _caller("ppnp")              # fmi2SetReal / fmi2GetReal
+_c_p_p_n_p_n = _caller("ppnpn")           # fmi3SetFloat64 / fmi3GetFloat64
+_c_p_d_d_b = _caller("pddb")              # fmi2DoStep
+_c_p_d_d_b_p_p_p_p = _caller("pddbpppp")  # fmi3DoStep
+_c_p_p = _caller("pp")                    # get/set FMU state
+_c_deriv2 = _caller("ppnpnpp")            # fmi2GetDirectionalDerivative
+_c_deriv3 = _caller("ppnpnpnpn")          # fmi3GetDirectionalDerivative
+
+
+@njit(cache=True)
+def fmi_set(version, fn, inst, vr, value, scratch):
+    """Set one real input (value reference ``vr``) to ``value``. ``scratch``: float64[8]
+    work array (slots 0-1 hold the value and the reference)."""
+    scratch[0] = value
+    vrs = scratch[1:2].view(np.uint32)
+    vrs[0] = np.uint32(vr)
+    if version == FMI2:
+        return _c_p_p_n_p(fn[FN_SET], inst, vrs.ctypes.data, 1, scratch.ctypes.data)
+    return _c_p_p_n_p_n(fn[FN_SET], inst, vrs.ctypes.data, 1, scratch.ctypes.data, 1)
+
+
+@njit(cache=True)
+def fmi_get(version, fn, inst, vr, scratch):
+    """Read one real variable; returns (status, value)."""
+    vrs = scratch[1:2].view(np.uint32)
+    vrs[0] = np.uint32(vr)
+    if version == FMI2:
+        st = _c_p_p_n_p(fn[FN_GET], inst, vrs.ctypes.data, 1, scratch.ctypes.data)
+    else:
+        st = _c_p_p_n_p_n(fn[FN_GET], inst, vrs.ctypes.data, 1, scratch.ctypes.data, 1)
+    return st, scratch[0]
+
+
+@njit(cache=True)
+def fmi_step(version, fn, inst, t, h, scratch):
+    """One communication step from ``t`` [s] of size ``h`` [s]; returns the status. An FMI 3.0
+    step that returns early (``earlyReturn``) or asks to terminate counts as Discard."""
+    if version == FMI2:
+        return _c_p_d_d_b(fn[FN_STEP], inst, t, h, 0)
+    flags = scratch[2:4].view(np.uint8)  # eventHandlingNeeded, terminate, earlyReturn
+    flags[:] = 0
+    st = _c_p_d_d_b_p_p_p_p(fn[FN_STEP], inst, t, h, 0, flags[0:].ctypes.data,
+                            flags[1:].ctypes.data, flags[2:].ctypes.data,
+                            scratch[4:5].ctypes.data)
+    if st == 0 and (flags[1] != 0 or flags[2] != 0):
+        return 2
+    return st
+
+
+@njit(cache=True)
+def fmi_get_state(version, fn, inst, handle_cell):
+    """Save the FMU state into the handle stored in ``handle_cell`` (int64[1]; 0 allocates a
+    new state, which the FMU then reuses on the next call)."""
+    return _c_p_p(fn[FN_GET_STATE], inst, handle_cell.ctypes.data)
+
+
+@njit(cache=True)
+def fmi_set_state(version, fn, inst, handle):
+    """Restore the FMU state saved in ``handle``."""
+    return _c_p_p(fn[FN_SET_STATE], inst, handle)
+
+
+@njit(cache=True)
+def fmi_derivative(version, fn, inst, vr_out, vr_in, scratch):
+    """d(out)/d(in) by the FMU's directional derivative; returns (status, value)."""
+    vrs = scratch[5:6].view(np.uint32)
+    vrs[0] = np.uint32(vr_out)
+    vrs[1] = np.uint32(vr_in)
+    scratch[6] = 1.0
+    if version == FMI2:
+        st = _c_deriv2(fn[FN_DERIV], inst, vrs[0:].ctypes.data, 1, vrs[1:].ctypes.data, 1,
+                       scratch[6:].ctypes.data, scratch[7:].ctypes.data)
+    else:
+        st = _c_deriv3(fn[FN_DERIV], inst, vrs[0:].ctypes.data, 1, vrs[1:].ctypes.data, 1,
+                       scratch[6:].ctypes.data, 1, scratch[7:].ctypes.data, 1)
+    return st, scratch[7]

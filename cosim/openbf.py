@@ -75,7 +75,10 @@ class OpenBFScenario:
     def __init__(self, data: dict, path: Path):
         self.path, self.base = path, path.parent
         self.source = str(path)
-        self.notes: list[str] = []
+        self.load_notes: list[str] = []
+        self.run_notes: list[str] = []
+        self.terminals = "fmu"
+        self._fmu_network = None
         self._grouped: dict[str, list[str]] = {}
         self._unknown(data, TOP_KEYS, "")
         for key in ("project_name", "blood", "solver", "network"):
@@ -94,11 +97,11 @@ class OpenBFScenario:
         tol = self._num(solver, "convergence_tolerance", "solver.convergence_tolerance",
                         default=5.0, positive=True)
         if "jump" in solver:
-            self.notes.append(f"solver.jump = {solver['jump']}: cosim samples "
+            self.load_notes.append(f"solver.jump = {solver['jump']}: cosim samples "
                               f"{SAMPLES_PER_CYCLE} times per cycle")
         for key in ("write_results", "output_directory"):
             if key in data:
-                self.notes.append(f"{key} is not used: cosim writes P, Q, A, u of every vessel "
+                self.load_notes.append(f"{key} is not used: cosim writes P, Q, A, u of every vessel "
                                   "into the folder given by --out")
         inlet = data.get("inlet_file", f"{self.name}_inlet.dat")
         self.inflow = self._inflow(self.base / str(inlet))
@@ -137,14 +140,14 @@ class OpenBFScenario:
             conditions[n] = outlets[n][0]
         for n, (_, vname) in outlets.items():
             if n not in conditions:
-                self.notes.append(f"vessel {vname!r}: outlet keys ignored, node {n} is a junction")
+                self.load_notes.append(f"vessel {vname!r}: outlet keys ignored, node {n} is a junction")
         for msg, labels in self._grouped.items():
             shown = ", ".join(labels[:3]) + (f" and {len(labels) - 3} more" if len(labels) > 3 else "")
-            self.notes.append(f"{msg} (in {shown})")
+            self.load_notes.append(f"{msg} (in {shown})")
         self.network = Network.from_nodes(self.vessels, nodes, conditions, source=self.source)
         mids = tuple(f"{v.name}@x2" for v in self.vessels)
-        self.stop = PeriodicState(self.period, tolerance=tol, max_cycles=max(cycles, 2),
-                                  metric="rms_mmHg", probes=mids)
+        self._stop_args = dict(tolerance=tol, max_cycles=max(cycles, 2), metric="rms_mmHg",
+                               probes=mids)
         self.plots = True
         # openBF starts at rest; cosim starts from the mean-flow steady state (same periodic state,
         # fewer cycles to reach it). Set to "rest" to start as openBF does.
@@ -163,7 +166,7 @@ class OpenBFScenario:
                 if label:
                     self._grouped.setdefault(msg, []).append(label)
                 else:
-                    self.notes.append(msg)
+                    self.load_notes.append(msg)
 
     def _section(self, data, key, known):
         sec = data[key]
@@ -196,7 +199,7 @@ class OpenBFScenario:
                              value=table.t0, allowed="first time 0")
         jump = abs(table.v[-1] - table.v[0])
         if jump > 1e-3 * (np.ptp(table.v) or 1.0):
-            self.notes.append(f"inlet file {path.name}: last flow differs from the first by "
+            self.load_notes.append(f"inlet file {path.name}: last flow differs from the first by "
                               f"{jump:.3g} m^3/s (a jump every cycle, as in openBF)")
         return table
 
@@ -257,7 +260,7 @@ class OpenBFScenario:
                 a0, beta = v.law.A0[-1], v.law.k[-1]
                 z0 = self.blood.rho * math.sqrt(beta * math.sqrt(a0) / (2 * self.blood.rho)) / a0
                 r2 = r1 - z0
-                self.notes.append(f"{where}: no R2; openBF's rule R2 = R1 - rho c0/A0 = "
+                self.load_notes.append(f"{where}: no R2; openBF's rule R2 = R1 - rho c0/A0 = "
                                   f"{r2:.4g} Pa s/m^3 applied")
                 if r2 <= 0:
                     raise self._err("R1 is below the vessel's characteristic impedance, so "
@@ -269,12 +272,27 @@ class OpenBFScenario:
         return None
 
     # -- what the run needs ----------------------------------------------------------------------
-    def solver(self) -> NetworkSolver:
-        from cosim.scenario import start
+    @property
+    def notes(self) -> list[str]:
+        """Notes on the file, and on the last solver built."""
+        return self.load_notes + self.run_notes
+
+    @property
+    def stop(self) -> PeriodicState:
+        """A new stopping rule (openBF's: RMS change of the mid-length pressures)."""
+        return PeriodicState(self.period, **self._stop_args)
+
+    def solver(self, terminals: str | None = None) -> NetworkSolver:
+        """A new solver; RCR and resistance outlets run as cosim's FMUs unless ``terminals``
+        is ``"native"`` (see :meth:`cosim.scenario.Scenario.solver`)."""
+        from cosim.scenario import start, terminal_network
+        self.terminals = terminals or "fmu"
+        self.run_notes = []
         cfl = min(self.ccfl, 0.9) * CFL_LIMIT[2]
-        solver = NetworkSolver(self.network, self.blood, order=2, limiter="mc", cfl=cfl,
-                               friction=self.friction, initial_flow=self.initial_flow or 0.0)
-        start(solver, self.initial_state, self.period, self.notes)
+        solver = NetworkSolver(terminal_network(self), self.blood, order=2, limiter="mc",
+                               cfl=cfl, friction=self.friction,
+                               initial_flow=self.initial_flow or 0.0)
+        start(solver, self.initial_state, self.period, self.run_notes)
         return solver
 
     def probes(self) -> list[Probe]:

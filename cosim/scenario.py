@@ -165,8 +165,35 @@ class RCREnd(_EndBase):
     P_C0: Optional[Pressure_] = None
 
 
+class ComponentEnd(_EndBase):
+    """The vessel end is joined to a component (an FMU) through its flow and pressure
+    variables; for cosim's own models both default to the model's port."""
+    type: Literal["component"]
+    component: str
+    flow: Optional[str] = None
+    pressure: Optional[str] = None
+
+
 EndSpec = Annotated[Union[FlowEnd, PressureEnd, AreaEnd, VelocityEnd, ClosedEnd, NonReflectingEnd,
-                          ResistanceEnd, RCREnd], Field(discriminator="type")]
+                          ResistanceEnd, RCREnd, ComponentEnd], Field(discriminator="type")]
+
+
+class LinkSpec(Strict):
+    """An input taken from another component's output: ``{from: <component>.<output>}``."""
+    source: str = Field(alias="from", pattern=r"^[^.]+\.[^.]+$")
+
+
+ComponentInput = Union[float, str, TableWaveform, GaussianWaveform, PaperCycleWaveform, LinkSpec]
+
+
+class ComponentSpec(Strict):
+    """A 0-D component: ``fmu`` is one of cosim's model names (``Cosim.Organs.Liver``, from
+    ``fmus/``) or the path of any FMI 2.0/3.0 co-simulation FMU, relative to the scenario file."""
+    fmu: str = Field(min_length=1)
+    fmi: Literal["2.0", "3.0"] = "2.0"
+    parameter_set: Optional[str] = None
+    parameters: dict[str, Union[float, str]] = {}
+    inputs: dict[str, ComponentInput] = {}
 
 
 class NumericsSpec(Strict):
@@ -174,6 +201,8 @@ class NumericsSpec(Strict):
     limiter: Literal["minmod", "mc"] = "mc"
     cfl: Optional[float] = Field(None, gt=0, le=1)
     dt: Optional[Annotated[Time, Field(gt=0)]] = None
+    interface: Literal["implicit", "lagged"] = "implicit"
+    terminals: Literal["fmu", "native"] = "fmu"
 
 
 class ProbeSpec(Strict):
@@ -208,6 +237,7 @@ class ScenarioSpec(Strict):
     inlet: Optional[EndSpec] = None
     outlet: Optional[EndSpec] = None
     nodes: Optional[dict[Union[str, int], EndSpec]] = None
+    components: dict[str, ComponentSpec] = {}
     numerics: NumericsSpec = NumericsSpec()
     probes: list[ProbeSpec] = []
     run: RunSpec
@@ -226,9 +256,11 @@ class Scenario:
         self.blood = Blood(spec.blood.rho, spec.blood.mu, spec.blood.profile_order,
                            spec.blood.friction)
         self.vessels = [self._vessel(v, f"vessels[{i}]") for i, v in enumerate(spec.vessels)]
+        self.components = {name: self._component(name, c) for name, c in spec.components.items()}
         self.network = self._network()
+        self._check_components()
         self.period = self._period()
-        self.stop = self._stop()
+        self._stop()                      # checked here, made anew for every run
         if self.period is not None and spec.run.cycles is not None or spec.run.periodic:
             m = self.period / spec.run.sample_interval
             if abs(m - round(m)) > 1e-6 * m:
@@ -239,7 +271,83 @@ class Scenario:
         self.initial_state = spec.run.initial_state
         self.sample_interval = spec.run.sample_interval
         self.plots = spec.output.plots
-        self.notes: list[str] = []
+        self.load_notes: list[str] = []
+        self.run_notes: list[str] = []
+        self._fmu_network = None
+
+    @property
+    def notes(self) -> list[str]:
+        """Notes on the file, and on the last solver built (warm start, terminals)."""
+        return self.load_notes + self.run_notes
+
+    @property
+    def stop(self):
+        """A new stopping rule (a rule keeps the history of its run)."""
+        return self._stop()
+
+    def _component(self, name: str, c: "ComponentSpec"):
+        from cosim.components import Component, FMUComponent, Link
+        from cosim.components.library import resolve
+        key = f"components.{name}"
+        path = resolve(c.fmu, self.base, c.fmi)
+        try:
+            fmu = FMUComponent(path, name, source=str(self.path))
+            if c.parameter_set:
+                from cosim.lumped import parameter_sets
+                try:
+                    ps = parameter_sets.get(c.parameter_set)
+                except KeyError as err:
+                    raise self._err(str(err.args[0]), f"{key}.parameter_set",
+                                    c.parameter_set) from None
+                if ps.base != fmu.model_name:
+                    raise self._err(f"parameter set {ps.name} is for {ps.base}, not for "
+                                    f"{fmu.model_name}", f"{key}.parameter_set", c.parameter_set)
+                for k, v in ps.parameters.items():
+                    fmu.set_parameter(k, v, key=f"{key}.parameter_set")
+            for k, v in c.parameters.items():
+                fmu.set_parameter(k, v, key=f"{key}.parameters.{k}")
+            comp = Component(fmu, key=key)
+            for var, value in c.inputs.items():
+                ikey = f"{key}.inputs.{var}"
+                if isinstance(value, LinkSpec):
+                    src, out = value.source.split(".")
+                    comp.set_input(var, Link(src, out))
+                elif isinstance(value, (TableWaveform, GaussianWaveform, PaperCycleWaveform)):
+                    v = fmu.variable(var, causality="input", key=ikey)
+                    comp.set_input(var, self._waveform(value, _si_unit(v), ikey))
+                else:
+                    comp.set_input(var, value)
+        except InputError as err:
+            if err.source:
+                raise
+            raise self._err(str(err), key) from None
+        return comp
+
+    def _check_components(self):
+        """Every component serves a vessel end, and every FMU input has one source."""
+        from cosim.components.component import Link
+        for name, comp in self.components.items():
+            if not comp.ports:
+                raise self._err(f"component {name!r} is not joined to any vessel end",
+                                f"components.{name}",
+                                allowed="a node or end condition {type: component, "
+                                        f"component: {name}}}")
+            given = set(comp.inputs) | {p.input.name for p in comp.ports}
+            inputs = [v.name for v in comp.fmu.variables.values() if v.causality == "input"]
+            missing = [v for v in inputs if v not in given]
+            if missing:
+                raise self._err(f"component {name!r}: input(s) left open: {', '.join(missing)}",
+                                f"components.{name}.inputs",
+                                allowed="a value, a waveform, {from: <component>.<output>}, or "
+                                        "a vessel end joined to it")
+            for var, val in comp.inputs.items():
+                if isinstance(val, Link):
+                    if val.component not in self.components:
+                        raise self._err(f"unknown component {val.component!r}",
+                                        f"components.{name}.inputs.{var}", val.component,
+                                        ", ".join(self.components))
+                    self.components[val.component].fmu.variable(
+                        val.output, causality="output", key=f"components.{name}.inputs.{var}")
 
     def _network(self) -> Network:
         spec = self.spec
@@ -337,6 +445,8 @@ class Scenario:
             name=f"gaussian({key})")
 
     def _end(self, e, key: str) -> bc.EndCondition:
+        if e.type == "component":
+            return self._port(e, key)
         if e.type in _TYPES:
             field, cls, unit = _TYPES[e.type]
             return cls(self._waveform(getattr(e, field), unit, f"{key}.{field}"))
@@ -350,6 +460,27 @@ class Scenario:
             return bc.RCR(e.R_p, e.R_d, e.C, e.P_out, e.P_C0)
         except InputError as err:
             raise self._err(str(err), f"{key}.{err.key}") from None
+
+    def _port(self, e: "ComponentEnd", key: str):
+        from cosim.components import Port
+        from cosim.components.library import default_ports
+        comp = self.components.get(e.component)
+        if comp is None:
+            raise self._err("unknown component", f"{key}.component", e.component,
+                            ", ".join(self.components) or "none declared under 'components'")
+        flow, pressure = e.flow, e.pressure
+        if flow is None or pressure is None:
+            known = default_ports(comp.fmu.model_name)
+            if known is None:
+                raise self._err(f"component {e.component!r} ({comp.fmu.model_name}) needs the "
+                                "names of its flow and pressure variables", key,
+                                allowed="flow: <variable>, pressure: <variable>")
+            flow, pressure = flow or known[0], pressure or known[1]
+        try:
+            return Port(comp, flow=flow, pressure=pressure, key=key)
+        except InputError as err:
+            raise InputError(str(err).split(": ", 1)[-1] if err.source else str(err),
+                             source=str(self.path), key=key) from None
 
     def _period(self) -> float | None:
         r = self.spec.run
@@ -378,14 +509,21 @@ class Scenario:
             return StopAfterCycles(self.period, r.cycles)
         return PeriodicState(self.period, r.periodic.tolerance, r.periodic.max_cycles)
 
-    def solver(self) -> NetworkSolver:
+    def solver(self, terminals: str | None = None) -> NetworkSolver:
+        """A new solver in the scenario's initial state. ``terminals``: ``"fmu"`` (RCR and
+        resistance ends run as cosim's FMUs) or ``"native"``; default: the file's
+        ``numerics.terminals``. FMU instances are made once per scenario and reset for every
+        solver, so a scenario's solvers run one at a time."""
         n = self.spec.numerics
         friction = {v.name: Blood(self.blood.rho, self.blood.mu, spec.profile_order).K_f
                     for v, spec in zip(self.vessels, self.spec.vessels)
                     if spec.profile_order is not None}
-        solver = NetworkSolver(self.network, self.blood, order=n.order, limiter=n.limiter,
-                               dt=n.dt, cfl=n.cfl, friction=friction)
-        start(solver, self.spec.run.initial_state, self.period, self.notes)
+        self.terminals = terminals or n.terminals
+        self.run_notes = []
+        solver = NetworkSolver(terminal_network(self), self.blood, order=n.order,
+                               limiter=n.limiter, dt=n.dt, cfl=n.cfl, friction=friction,
+                               interface=n.interface)
+        start(solver, self.spec.run.initial_state, self.period, self.run_notes)
         return solver
 
     def probes(self) -> list[Probe]:
@@ -405,6 +543,30 @@ class Scenario:
                                 p.x, f"0 <= x <= {L:g} m")
             user.append(Probe(p.name, p.x, vname))
         return std + user
+
+
+def terminal_network(scen):
+    """The scenario's network with its terminals as ``scen.terminals`` says (the FMU network
+    is built once per scenario and kept, so its FMU instances are reused)."""
+    from cosim.components.library import has_native_terminals, with_fmu_terminals
+    if scen.terminals not in ("fmu", "native"):
+        raise InputError("unknown terminals", key="--terminals", value=scen.terminals,
+                         allowed="fmu, native")
+    if scen.terminals == "native" or not has_native_terminals(scen.network):
+        return scen.network
+    if scen._fmu_network is None:
+        scen._fmu_network = with_fmu_terminals(scen.network)
+    return scen._fmu_network
+
+
+def _si_unit(v) -> str:
+    """The SI unit (pint syntax) of an FMU variable, for reading waveforms of its values."""
+    from cosim.units import registry
+    ureg = registry()
+    for unit in ("Pa", "m^3/s", "m^2", "m/s", "s", "m^3", "Pa*s/m^3", "m^3/Pa"):
+        if v.dimension == str(ureg.Quantity(1.0, unit).dimensionality):
+            return unit
+    return ""
 
 
 def start(solver: NetworkSolver, initial_state: str, period, notes: list[str]):
@@ -480,7 +642,7 @@ def _clean(loc) -> tuple:
 
 
 _UNION_TAGS = {"float", "str", "int", "bool", "TableWaveform", "GaussianWaveform",
-               "PaperCycleWaveform"}
+               "PaperCycleWaveform", "LinkSpec"}
 
 
 def _key(loc) -> str:
@@ -510,7 +672,7 @@ def _allowed_keys(loc, data) -> list[str]:
 
 _END_BY_TYPE = {c.model_fields["type"].annotation.__args__[0]: c
                 for c in (FlowEnd, PressureEnd, AreaEnd, VelocityEnd, ClosedEnd, NonReflectingEnd,
-                          ResistanceEnd, RCREnd)}
+                          ResistanceEnd, RCREnd, ComponentEnd)}
 
 
 def _model_of(ann, node):

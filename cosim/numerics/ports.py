@@ -20,7 +20,11 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
   ``y_k``, restore the state; solve the end with ``y = y_k + s_k (x - x_k)``, where ``s_k`` is the
   secant slope of the last two trials (the previous step's slope on the first trial); repeat until
   the input changes by less than ``RTOL`` of its scale. For a component linear in its input (RCR,
-  resistance, liver) the second trial reproduces the first's answer to round-off.
+  resistance, liver) the second trial reproduces the first's answer to round-off. Such a
+  response is then recognised as affine (the secant slope repeated to ``AFFINE_RTOL`` on
+  ``AFFINE_STEPS`` steps) and one trial per step is enough: the affine model through one trial
+  point with the exact slope is exact. The slope is verified again with a second trial every
+  ``AFFINE_RECHECK`` steps, and any change returns the component to full iteration.
 * **commit**: the component steps from ``t_n`` with the input that the vessel actually delivered
   over the step (``x_1`` for order 1, ``(x_1 + x_2) / 2`` for Heun's order 2). For a flow port
   this is the face flow through the end, so the volume that left the vessel is the volume the
@@ -63,7 +67,9 @@ NUM_X_TRIAL = 7    # input of the current trial
 NUM_X_PREV = 8     # input of the previous trial
 NUM_Y_PREV = 9     # output of the previous trial
 NUM_Y_TRIAL = 10   # output of the current trial (or of the commit step)
-NUM_SIZE = 11
+NUM_SETTLED = 11   # consecutive steps whose secant slope repeated the previous one
+NUM_DT = 12        # the step size the slope NUM_S belongs to
+NUM_SIZE = 13
 
 # counters of a component (rows of PortData.comp_count)
 CNT_CALLS = 0      # FMI calls
@@ -85,6 +91,9 @@ MODE_LAGGED = 1
 RTOL = 1e-10        # interface convergence: |x_{k+1} - x_k| <= RTOL * scale
 MAX_TRIALS = 30
 SECANT_MIN = 1e-7   # relative input change below which the slope is not re-estimated
+AFFINE_RTOL = 1e-9  # a secant slope that repeats to this relative tolerance ...
+AFFINE_STEPS = 4    # ... on this many consecutive steps marks the response as affine
+AFFINE_RECHECK = 32  # an affine response is verified again (a second trial) every 32 steps
 
 
 class PortData(NamedTuple):
@@ -247,6 +256,14 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
     for p in range(p0, p1):
         num = ports.end_num[ports.comp_end[p]]
         num[NUM_X_TRIAL] = num[NUM_X1]
+    affine = cnt[CNT_STEPS] % AFFINE_RECHECK != 0
+    for p in range(p0, p1):
+        num = ports.end_num[ports.comp_end[p]]
+        if num[NUM_DT] != dt:       # the stepped response, and so its slope, depend on dt
+            num[NUM_DT] = dt
+            num[NUM_SETTLED] = 0
+        if num[NUM_SETTLED] < AFFINE_STEPS:
+            affine = False
     for it in range(1, MAX_TRIALS + 1):
         st = _step_with(ports, c, t, dt, NUM_X_TRIAL)
         cnt[CNT_TRIALS] += 1
@@ -267,7 +284,13 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             if it > 1:
                 dx = x - num[NUM_X_PREV]
                 if abs(dx) > SECANT_MIN * max(abs(x), scale):
-                    num[NUM_S] = (y - num[NUM_Y_PREV]) / dx
+                    slope = (y - num[NUM_Y_PREV]) / dx
+                    if it == 2:
+                        if abs(slope - num[NUM_S]) <= AFFINE_RTOL * abs(num[NUM_S]):
+                            num[NUM_SETTLED] += 1
+                        else:
+                            num[NUM_SETTLED] = 0
+                    num[NUM_S] = slope
             end_par[e, PAR_A] = y
             end_par[e, PAR_SLOPE] = num[NUM_S]
             end_par[e, PAR_REF] = x
@@ -289,7 +312,7 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             num[NUM_Y_PREV] = y
             num[NUM_X_TRIAL] = x_new
             num[NUM_X2] = x_new
-        if settled:
+        if settled or affine:
             return OK, it
     return FAIL_COUPLING, MAX_TRIALS
 

@@ -150,6 +150,10 @@ def start_components(solver):
                 in_src.append((-1, len(rows)))
                 rows.append(val)
     solver._input_waveforms = rows
+    recorded = [(k, v) for k, comp in enumerate(comps) for v in comp.fmu.variables.values()
+                if v.causality in ("input", "output") and v.type in ("Real", "Float64")]
+    solver.component_vars = [(k, v.name) for k, v in recorded]
+    solver.component_variables = [f"{comps[k].name}.{v.name}" for k, v in recorded]
     ports = P.PortData(
         end_comp, end_vr, end_num, comp_ptr, np.array(comp_end, dtype=np.int64), version, fn,
         inst, np.zeros((nc, 2), dtype=np.int64), deriv, np.zeros((nc, 8)),
@@ -157,7 +161,9 @@ def start_components(solver):
         np.array(in_vr, dtype=np.int64), np.array(in_src, dtype=np.int64).reshape(-1, 2),
         np.zeros((max(len(rows), 1), 1)), np.zeros(len(in_comp)),
         np.array([P.MODE_LAGGED if solver.interface == "lagged" else P.MODE_IMPLICIT, 0],
-                 dtype=np.int64), np.zeros(4, dtype=np.int64))
+                 dtype=np.int64), np.zeros(4, dtype=np.int64),
+        np.array([k for k, _ in recorded], dtype=np.int64),
+        np.array([v.vr for _, v in recorded], dtype=np.int64))
     for e, port in ends:
         comp = port.component
         num = end_num[e]
@@ -281,6 +287,41 @@ def component_counters(solver) -> dict:
             "interface_iterations": int(cnt[P.CNT_ITER]),
             "interface_max_iterations": int(cnt[P.CNT_MAX_ITER]),
         }
+    return out
+
+
+class ComponentSeries:
+    """Growable samples of the components' inputs and outputs: times and (samples, variables),
+    the variables named ``<component>.<variable>`` (``solver.component_variables``)."""
+
+    def __init__(self, names: list[str], capacity: int = 1024):
+        self.names = list(names)
+        self.n = 0
+        self._t = np.empty(capacity)
+        self._v = np.empty((capacity, len(self.names)))
+
+    def append(self, t: float, values: np.ndarray):
+        if self.n == self._t.shape[0]:
+            self._t = np.resize(self._t, 2 * self.n)
+            self._v = np.concatenate((self._v, np.empty_like(self._v)), axis=0)
+        self._t[self.n] = t
+        self._v[self.n] = values
+        self.n += 1
+
+    @property
+    def t(self) -> np.ndarray:
+        return self._t[:self.n]
+
+    def values(self, name: str) -> np.ndarray:
+        return self._v[:self.n, self.names.index(name)]
+
+
+def sample_components_now(solver) -> np.ndarray:
+    """The recorded component variables in the current state (through fmpy)."""
+    solver.start_components()
+    out = np.empty(len(solver.ports.probe_comp))
+    for q, (c, name) in enumerate(solver.component_vars):
+        out[q] = solver.components[c].fmu.get(name)
     return out
 
 

@@ -37,6 +37,7 @@ class RunResult:
     status: str = "ok"
     error: str | None = None
     extra: dict = field(default_factory=dict)
+    components: object = None   # cosim.master.ComponentSeries of the components' variables
 
     def last_cycle(self) -> slice:
         """Sample indices of the last complete cardiac cycle (the whole run if no period)."""
@@ -128,9 +129,17 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     result = RunResult(solver, probes, series, stop, sample_interval, period, 0.0)
 
     plan = solver.probe_plan(vidx, xs)
+    cseries = None
+    if solver.components:
+        from cosim.master import ComponentSeries, sample_components_now
+        solver.start_components()
+        cseries = ComponentSeries(solver.component_variables)
+        result.components = cseries
 
     def record():
         series.append(solver.t, solver.sample(plan))
+        if cseries is not None:
+            cseries.append(solver.t, sample_components_now(solver))
 
     cycle = period or getattr(stop, "period", None)
     spc = int(round(cycle / sample_interval)) if cycle else None
@@ -139,13 +148,17 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         while True:
             k = _samples_to_next_check(stop, series.n - 1, spc, sample_interval)
             buf = np.empty((k, 4, len(probes)))
+            cbuf = np.empty((k, len(solver.component_variables)))
             try:
-                solver.advance_chunk(k * m, plan, sample_interval, buf)
+                solver.advance_chunk(k * m, plan, sample_interval, buf, cbuf)
             finally:  # keep what was sampled, also when the chunk failed
                 m = int(round(sample_interval / solver.dt))
                 n0 = solver.chunk_start_n
                 for j in range(min((solver.n - n0) // m, k)):
-                    series.append(solver.t_start + (n0 + (j + 1) * m) * solver.dt, buf[j])
+                    t_j = solver.t_start + (n0 + (j + 1) * m) * solver.dt
+                    series.append(t_j, buf[j])
+                    if cseries is not None:
+                        cseries.append(t_j, cbuf[j])
             done = stop.check(solver.t, series)
             now = time.perf_counter()
             if progress is not None and (done or now - last_report >= progress_every):

@@ -184,6 +184,8 @@ class NetworkSolver:
             if comp is not None and all(comp is not c for c in self.components):
                 self.components.append(comp)
         self.ports = empty_ports(2 * nv)
+        self.component_vars: list[tuple[int, str]] = []   # recorded (component, variable)
+        self.component_variables: list[str] = []          # their names, '<component>.<var>'
         self.components_started = not self.components
         self.steps_total = 0
         self.dt_changes = 0
@@ -304,18 +306,23 @@ class NetworkSolver:
             from cosim.master import fill_input_series
             fill_input_series(self, m)
 
-    def advance(self, m: int, plan=None, sample_every: int = 0, samples=None):
-        """Advance by m steps, recording the probes of ``plan`` into ``samples`` every
-        ``sample_every`` steps. Raises NumericalError on failure (state: last good step)."""
+    def advance(self, m: int, plan=None, sample_every: int = 0, samples=None,
+                comp_samples=None):
+        """Advance by m steps, recording the probes of ``plan`` into ``samples`` (and the
+        components' variables into ``comp_samples``) every ``sample_every`` steps. Raises
+        NumericalError on failure (state: last good step)."""
         if m <= 0:
             return
         self.start_components()
         self._fill_series(m)
         if plan is None:
             plan, sample_every, samples = self._no_plan
+        if comp_samples is None:
+            comp_samples = np.zeros((max(len(samples), 1), len(self.ports.probe_comp)))
         status, k, v, where, value = advance(
             self.A, self.Q, self.layout, self.ends, self._series, self.scheme, self.work,
-            self.ports, self.dt, m, self.t_start, self.n, sample_every, plan, samples)
+            self.ports, self.dt, m, self.t_start, self.n, sample_every, plan, samples,
+            comp_samples)
         self.n += k
         self.steps_total += k
         if status != codes.OK:
@@ -378,7 +385,7 @@ class NetworkSolver:
         return _SIDE_NAMES[side]
 
     def advance_chunk(self, m: int, plan=None, sample_interval: float | None = None,
-                      samples=None):
+                      samples=None, comp_samples=None):
         """Advance m steps; with an automatic dt, redo the chunk with a smaller step when the
         CFL limit would be broken. With a probe plan, record ``len(samples)`` samples evenly
         over the chunk (``sample_interval`` apart, a whole number of steps)."""
@@ -387,7 +394,7 @@ class NetworkSolver:
             self.chunk_start_n = self.n
             try:
                 every = 0 if plan is None else int(round(sample_interval / self.dt))
-                self.advance(m, plan, every, samples)
+                self.advance(m, plan, every, samples, comp_samples)
                 return
             except _CflViolation as err:
                 if self.fixed_dt:

@@ -121,6 +121,8 @@ class PortData(NamedTuple):
                                       driven from Python (the readable twin), 0 if from here
     fail          int64[4]            component, call (CALL_*), FMI status of a failed call, and
                                       the vessel end of a failed interface Newton solve
+    probe_comp    int64[nq]           recorded variables (component inputs and outputs) at each
+    probe_vr      int64[nq]           sample: component and value reference
     """
 
     end_comp: np.ndarray
@@ -142,6 +144,8 @@ class PortData(NamedTuple):
     in_value: np.ndarray
     mode: np.ndarray
     fail: np.ndarray
+    probe_comp: np.ndarray
+    probe_vr: np.ndarray
 
 
 def empty_ports(n_ends: int) -> PortData:
@@ -154,7 +158,8 @@ def empty_ports(n_ends: int) -> PortData:
         np.zeros((0, 2), dtype=i64), np.zeros(0, dtype=i64), np.zeros((0, 8), dtype=f64),
         np.zeros((0, CNT_SIZE), dtype=i64), np.zeros(0, dtype=i64), np.zeros(0, dtype=i64),
         np.zeros((0, 2), dtype=i64), np.zeros((0, 1), dtype=f64), np.zeros(0, dtype=f64),
-        np.zeros(2, dtype=i64), np.zeros(4, dtype=i64))
+        np.zeros(2, dtype=i64), np.zeros(4, dtype=i64), np.zeros(0, dtype=i64),
+        np.zeros(0, dtype=i64))
 
 
 @njit(cache=True)
@@ -355,4 +360,18 @@ def reference_from_outputs(ports, c):
             if st >= 2:
                 return _failed(ports, c, CALL_DERIV, st)
             num[NUM_D] = d
+    return OK
+
+
+@njit(cache=True)
+def sample_components(ports, out):
+    """The recorded component variables (probe_comp, probe_vr) into out. Returns the status."""
+    for q in range(ports.probe_comp.shape[0]):
+        c = ports.probe_comp[q]
+        st, y = fmi_get(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
+                        ports.probe_vr[q], ports.comp_scratch[c])
+        ports.comp_count[c, CNT_CALLS] += 1
+        if st >= 2:
+            return _failed(ports, c, CALL_GET, st)
+        out[q] = y
     return OK

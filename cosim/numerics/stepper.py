@@ -41,7 +41,7 @@ from cosim.numerics.ends import commit_end, end_state
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.ports import (
     CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_components, current_response,
-    gather_inputs, port_input, solve_interface,
+    gather_inputs, port_input, sample_components, solve_interface,
 )
 from cosim.numerics.kinetic import (
     S_AL, S_AR, S_FA, S_UL, S_UR, assemble, boundary_face_flux, edges, interior_fluxes,
@@ -245,14 +245,15 @@ def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
 
 @njit(cache=True)
 def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0, sample_every,
-            plan, samples):
+            plan, samples, comp_samples):
     """Advance (A, Q) in place by n_steps steps of size dt, from t = t_start + n0 dt.
 
     ``series[e, k]``: the time-dependent end values at t_start + (n0 + k) dt.
     ``work.vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x). With
     ``sample_every > 0`` the probes of the plan (:class:`~cosim.numerics.bundles.ProbePlan`) are
-    recorded into ``samples[j]`` after every ``sample_every`` steps. Components (``ports``) step
-    after the vessels, with the inputs the vessels delivered over the step.
+    recorded into ``samples[j]`` after every ``sample_every`` steps, and the components'
+    recorded variables into ``comp_samples[j]``. Components (``ports``) step after the vessels,
+    with the inputs the vessels delivered over the step.
     Returns (status, steps taken, vessel, where, value); ``value`` is the largest
     (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure, the failing area [m^2] when an updated
     area leaves its tube law's range, NaN otherwise. ``samples[:steps taken // sample_every]``
@@ -320,8 +321,13 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
             if st != OK:
                 return st, k, v, where, math.nan
             periodic_ends(A, Q, off, lay.periodic, work.endA, work.endU)
-            sample_probes(A, Q, lay, work.endA, work.endU, plan,
-                          samples[(k + 1) // sample_every - 1])
+            j = (k + 1) // sample_every - 1
+            sample_probes(A, Q, lay, work.endA, work.endU, plan, samples[j])
+            if not external and ports.probe_comp.shape[0] > 0:
+                st = sample_components(ports, comp_samples[j])
+                if st != OK:
+                    c = ports.fail[0]
+                    return st, k, ports.comp_end[ports.comp_ptr[c]] // 2, c, math.nan
     return OK, n_steps, -1, -1, 0.0
 
 

@@ -1,0 +1,37 @@
+"""Small vessels with FMU or native terminals, shared by the co-simulation tests."""
+
+import math
+from pathlib import Path
+
+from cosim.boundary_conditions import RCR, Flow, PeriodicTable
+from cosim.components import Component, FMUComponent, Port
+from cosim.components.library import model_fmu
+from cosim.physics import Blood
+from cosim.solver import VesselSolver
+from cosim.vessel import Vessel
+
+REPO = Path(__file__).resolve().parents[2]
+BLOOD = Blood(rho=1060.0, mu=4e-3, profile_order=2)
+RCR_CCA = dict(R_p=2.4875e8, R_d=1.8697e9, C=1.7529e-10)
+
+
+def carotid(dx=2e-3):
+    return Vessel.artery("carotid", 0.126, dx, math.pi * 2.6485e-3**2, E=700e3, h0=0.24e-3)
+
+
+def cca_inflow():
+    return PeriodicTable.from_file(REPO / "scenarios" / "data" / "cca_inlet.dat")
+
+
+def rcr_port(fmi="2.0", name="rcr", path=None, **pars):
+    fmu = FMUComponent(path or model_fmu("Cosim.Terminals.RCR", fmi), name, pars or RCR_CCA)
+    return Port(Component(fmu), flow="Q_in", pressure="P_in")
+
+
+def cca_solver(outlet, *, order=2, dt=None, dx=2e-3, interface="implicit", cfl=None):
+    return VesselSolver(carotid(dx), BLOOD, Flow(cca_inflow()), outlet, order=order,
+                        limiter="mc", dt=dt, interface=interface, cfl=cfl)
+
+
+def native_rcr():
+    return RCR(**RCR_CCA)

@@ -289,7 +289,11 @@ class Scenario:
         from cosim.components import Component, FMUComponent, Link
         from cosim.components.library import resolve
         key = f"components.{name}"
-        path = resolve(c.fmu, self.base, c.fmi)
+        try:
+            path = resolve(c.fmu, self.base, c.fmi)
+        except InputError as err:
+            raise InputError(str(err).split(": ", 1)[1], source=str(self.path),
+                             key=f"{key}.fmu") from None
         try:
             fmu = FMUComponent(path, name, source=str(self.path))
             if c.parameter_set:

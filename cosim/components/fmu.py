@@ -203,8 +203,9 @@ class FMUComponent:
                 si = float(q.magnitude if isinstance(q, ureg.Quantity) else q)
             else:
                 if v.dimension is None:
-                    raise self._err(f"variable {v.name!r} declares no unit; give a plain number "
-                                    "in its own unit", key=key, value=value)
+                    raise self._err(f"variable {v.name!r} declares no unit, so a value with a "
+                                    "unit cannot be checked", key=key, value=value,
+                                    allowed="a plain number in the FMU's own unit")
                 if str(q.dimensionality) != v.dimension:
                     raise self._err(f"wrong unit for {v.name!r} (declared unit {v.unit!r})",
                                     key=key, value=value,
@@ -227,7 +228,8 @@ class FMUComponent:
         try:
             if self.instance is None:
                 self.instance = FMUInstance(self.path, pars, inputs, start_time=t0,
-                                            instance_name=self.name)
+                                            instance_name=self.name, validate=False,
+                                            logging=True)
                 self.messages = self.instance.messages
             else:
                 self.instance.reset(pars, inputs, t0)

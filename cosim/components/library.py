@@ -43,10 +43,13 @@ def fmus_folder() -> Path:
 
 def model_fmu(model: str, fmi: str = "2.0") -> Path:
     """The built FMU of one of cosim's models."""
-    path = fmus_folder() / f"fmi{fmi[0]}" / (model.replace(".", "_") + ".fmu")
+    folder = fmus_folder() / f"fmi{fmi[0]}"
+    path = folder / (model.replace(".", "_") + ".fmu")
     if not path.is_file():
-        raise InputError(f"the FMU of {model} is not built ({path} is missing)",
-                         key="fmu", value=model, allowed="run `cosim build-fmus` first")
+        known = sorted(p.stem.replace("_", ".") for p in folder.glob("*.fmu"))
+        raise InputError(f"the FMU of {model} is not built ({path} is missing)", key="fmu",
+                         value=model, allowed=("one of " + ", ".join(known)) if known else
+                         "run `cosim build-fmus` first")
     return path
 
 

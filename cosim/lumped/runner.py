@@ -84,13 +84,15 @@ class FMUInstance:
         inputs: input values set during initialization (by name).
         start_time: the start time [s].
         logging: ask the FMU for all log messages (errors are always reported).
+        validate: check the model description with fmpy's validator (off for FMUs of other
+            tools whose descriptions have harmless defects, once cosim has checked them).
     """
 
     def __init__(self, path: str | Path, parameters: Mapping[str, float] | None = None,
                  inputs: Mapping[str, float] | None = None, start_time: float = 0.0,
-                 logging: bool = False, instance_name: str = "cosim"):
+                 logging: bool = False, instance_name: str = "cosim", validate: bool = True):
         self.path = Path(path)
-        self.md = read_model_description(str(self.path))
+        self.md = read_model_description(str(self.path), validate=validate)
         self.fmi_version = self.md.fmiVersion
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.variables = {v.name: v for v in self.md.modelVariables}

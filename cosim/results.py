@@ -7,10 +7,14 @@ Files of a run (``DIR`` is the output folder):
   ``<vessel>@x4``); header ``t,x0,x1,x2,x3,x4``; SI units (Pa, m^3/s, m^2, m/s), openBF's layout;
 * ``probe_<name>.csv``: the whole run at each user probe, header ``t,A,Q,u,P`` (SI); after a
   numerical failure, every probe (the standard ones included) up to the failure;
-* ``summary.json``: status, stop reason, periodic-state verdict, counters, timings, versions;
+* ``component_<name>.csv``: every input and output of each 0-D component (FMU) over the last
+  cycle (after a numerical failure: the whole run), header ``t,<variable>,...``, SI units;
+* ``summary.json``: status, stop reason, periodic-state verdict, counters (FMU calls, steps,
+  trial steps, rollbacks and interface iterations of every component), timings, versions;
 * ``waveforms.png``: pressure [mmHg] and flow [ml/s] over the last cycle at mid-length of the
   vessels (a selection of 12 in large networks) and at the probes, the pressure range along the
-  network, and the pressure history of the first vessel.
+  network, and the pressure history of the first vessel; with components, their flows [ml/s]
+  and pressures [mmHg] over the last cycle.
 
 Everything is first written into a temporary folder beside ``DIR``, which replaces ``DIR`` as a
 whole only when complete: no half-written file, and no file of an earlier run beside this
@@ -85,6 +89,8 @@ def write_result(result: RunResult, out: Path, *, plots: bool = True,
                 continue
             _write_csv(tmp / f"probe_{_safe(p.name)}.csv", ["t", "A", "Q", "u", "P"],
                        [series.t] + [series.values(q)[:, j] for q in ("A", "Q", "u", "P")])
+        if result.components is not None:
+            _write_components(result, tmp)
         summary = result.summary()
         if extra_summary:
             summary.update(extra_summary)
@@ -93,6 +99,42 @@ def write_result(result: RunResult, out: Path, *, plots: bool = True,
             plot_waveforms(result, tmp / "waveforms.png")
         written = [out / f.name for f in sorted(tmp.iterdir())]
     return written
+
+
+def _write_components(result: RunResult, tmp: Path):
+    cs = result.components
+    sl = result.last_cycle() if result.status == "ok" else slice(0, cs.n)
+    by_comp: dict[str, list[str]] = {}
+    for name in cs.names:
+        comp, var = name.split(".", 1) if "." in name else (name, name)
+        by_comp.setdefault(comp, []).append(name)
+    for comp, names in by_comp.items():
+        _write_csv(tmp / f"component_{_safe(comp)}.csv",
+                   ["t"] + [n.split(".", 1)[1] for n in names],
+                   [cs.t[sl]] + [cs.values(n)[sl] for n in names])
+
+
+def _component_curves(result: RunResult, most: int = 6):
+    """(flows, pressures): [(label, values)] of the components' variables, by unit; ports
+    first, then totals before per-part variables (``Q_a`` before ``Q_a_1``), at most ``most``."""
+    import re
+    cs = result.components
+    solver = result.solver
+    ports = {(p.component.name, v) for p in (getattr(c, "ports", []) for c in
+                                               solver.components) for p in p
+             for v in (p.input.name, p.output.name)}
+    ranked = []
+    for q, (c, var) in enumerate(solver.component_vars[:len(cs.names)]):
+        comp = solver.components[c]
+        rank = 0 if (comp.name, var) in ports else (2 if re.search(r"_\d+$", var) else 1)
+        ranked.append((rank, q, comp.fmu.variables[var].unit, cs.names[q]))
+    flows, pressures = [], []
+    for _, q, unit, label in sorted(ranked):
+        if unit in ("m3/s", "m^3/s") and len(flows) < most:
+            flows.append((label, cs.values(label)))
+        elif unit == "Pa" and len(pressures) < most:
+            pressures.append((label, cs.values(label)))
+    return flows, pressures
 
 
 def _safe(name: str) -> str:
@@ -123,7 +165,12 @@ def plot_waveforms(result: RunResult, path: Path):
     curves = [(f"{v}@x2", v) for v in shown if f"{v}@x2" in names]
     curves += [(p.name, f"{p.name} ({p.vessel}, x = {100 * p.x:.3g} cm)")
                for p in result.probes if "@x" not in p.name]
-    fig, axes = plt.subplots(1, 4, figsize=(20, 4.4), constrained_layout=True)
+    comps = result.components is not None and result.components.n == series.n
+    if comps:
+        fig, grid = plt.subplots(2, 4, figsize=(20, 8.4), constrained_layout=True)
+        axes, extra = grid[0], grid[1]
+    else:
+        fig, axes = plt.subplots(1, 4, figsize=(20, 4.4), constrained_layout=True)
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(len(curves), 1)))
     for (name, label), col in zip(curves, colors):
         j = names.index(name)
@@ -159,6 +206,25 @@ def plot_waveforms(result: RunResult, path: Path):
                 title=f"whole run at {names[first]}")
     for ax in axes:
         ax.grid(alpha=0.3)
+    if comps:
+        flows, pressures = _component_curves(result)
+        for ax, curves_, scale, unit, what in (
+                (extra[0], flows, 1e6, "ml/s", "flows"),
+                (extra[1], pressures, 1 / MMHG, "mmHg", "pressures")):
+            for label, vals in curves_:
+                ax.plot(t, vals[sl] * scale, label=label)
+            ax.set(xlabel="time in last cycle [s]", ylabel=f"[{unit}]",
+                   title=f"components: {what}")
+            if curves_:
+                ax.legend(fontsize=6)
+            ax.grid(alpha=0.3)
+        for ax in extra[2:]:
+            ax.axis("off")
+        counters = result.solver.counters().get("components", {})
+        lines = [f"{name}: {c['model']} (FMI {c['fmi_version']}, {c['interface']}), "
+                 f"{c['steps']} steps, {c['trial_steps']} trial steps" for name, c in
+                 list(counters.items())[:8]]
+        extra[2].text(0, 1, "\n".join(lines), va="top", fontsize=7, family="monospace")
     fig.suptitle(result.stop.reason, fontsize=9)
     fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -97,4 +97,6 @@ def main(quick: bool = False) -> int:
         wall, cycles, cells = to_periodic_state(models / case / f"{case}.yaml")
         print(f"openbf_{case}_to_periodic_state: {wall:.3f} s")
         print(f"openbf_{case}_cycles: {cycles} cycles")
+    from cosim.benchmark_coupling import main as coupling
+    coupling(quick)
     return 0

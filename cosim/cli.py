@@ -2,6 +2,7 @@
 
     cosim run SCENARIO --out DIR      run a scenario file, write waveforms, summary and plots
     cosim build-fmus [--out DIR]      build the 0-D organ-model FMUs from modelica/
+    cosim compare SCENARIO... --out DIR --show Q...  scenarios side by side (table, figure)
     cosim benchmark [--quick]         print speed figures, one per line: 'name: value unit'
 
 User errors (bad input) and numerical failures print one message, no traceback, and exit with
@@ -41,7 +42,7 @@ def cmd_run(args) -> int:
         raise InputError("the output folder is a file", source=str(out), key="--out",
                          allowed="a folder (created if missing)")
     with _located(scen):
-        solver = scen.solver()
+        solver = scen.solver(terminals=args.terminals)
         probes = scen.probes()
     if not args.quiet:
         net = scen.network
@@ -51,7 +52,8 @@ def cmd_run(args) -> int:
               f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
               f"{solver.order}, dt = {solver.dt:.3g} s", file=sys.stderr)
     extra = {"scenario": str(scen.path), "scenario_name": scen.name,
-             "initial_state": scen.initial_state, "notes": scen.notes}
+             "initial_state": scen.initial_state, "notes": scen.notes,
+             "terminals": scen.terminals}
     try:
         with _located(scen):
             result = run(solver, probes=probes, stop=scen.stop,
@@ -106,6 +108,16 @@ def cmd_build_fmus(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from cosim.compare import compare
+    written = compare([Path(p) for p in args.scenarios], args.show, Path(args.out),
+                      progress=None if args.quiet else
+                      (lambda m: print(m, file=sys.stderr, flush=True)))
+    if not args.quiet:
+        print(f"wrote {len(written)} files to {args.out}/", file=sys.stderr)
+    return 0
+
+
 def cmd_benchmark(args) -> int:
     from cosim.benchmark import main as bench
     return bench(quick=args.quick)
@@ -119,7 +131,17 @@ def main(argv=None) -> int:
     p.add_argument("scenario", help="scenario file (YAML)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    p.add_argument("--terminals", choices=["fmu", "native"], default=None,
+                   help="RCR and resistance ends as cosim's FMUs (default) or native; "
+                        "default: the scenario's numerics.terminals")
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("compare", help="run scenarios and compare them (table and figure)")
+    p.add_argument("scenarios", nargs="+", help="scenario files")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--show", nargs="+", required=True,
+                   help="quantities: <vessel>@x<0-4>:P|Q|A|u or <component>.<variable>")
+    p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    p.set_defaults(func=cmd_compare)
     p = sub.add_parser("build-fmus", help="build the organ-model FMUs from modelica/")
     p.add_argument("--out", default=str(REPO / "fmus"), help="output folder (default: fmus/)")
     p.set_defaults(func=cmd_build_fmus)

@@ -25,3 +25,45 @@ _base = os.environ.get("NUMBA_CACHE_DIR") or str(
 numba.config.CACHE_DIR = str(Path(_base) / SOURCE_HASH)
 
 njit = numba.njit
+
+COMPILE_NOTE = "compiling kernels, once per machine, ~20 s"
+
+
+def cache_is_warm() -> bool:
+    """Whether the compiled stepping kernel is in the cache (else the first run compiles)."""
+    return any(Path(numba.config.CACHE_DIR).glob("numerics_*/stepper.advance-*.nbi"))
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) every kernel a run uses, by running a tiny artery
+    network with a junction, an RCR end and probes, and a tiny vein; returns the wall time [s]."""
+    import math
+    import time
+
+    from cosim.boundary_conditions import RCR, Closed, Flow, Resistance
+    from cosim.initial_state import apply_mean_flow_state
+    from cosim.network import Network
+    from cosim.observers import Probe, StopAtTime
+    from cosim.physics.blood import Blood
+    from cosim.run import run
+    from cosim.solver import NetworkSolver, VesselSolver
+    from cosim.vessel import Vessel
+
+    t0 = time.perf_counter()
+    a = math.pi * 0.002**2
+    vessels = [Vessel.artery(n, 0.02, 2e-3, a, 2e7) for n in ("p", "d1", "d2")]
+    net = Network.from_nodes(vessels, [("in", "j"), ("j", "o1"), ("j", "o2")],
+                             {"in": Flow(2e-6), "o1": RCR(5e7, 5e8, 2e-10),
+                              "o2": Resistance(5e8)})
+    for order in (1, 2):
+        solver = NetworkSolver(net, Blood(), order=order, limiter="mc")
+        apply_mean_flow_state(solver, None)
+        run(solver, probes=[Probe("m", 0.01, "d1")], stop=StopAtTime(2e-3), sample_interval=1e-3)
+    vein = Vessel.vein("v", 0.02, 2e-3, 1e-4, 50.0)
+    VesselSolver(vein, Blood(), Flow(1e-7), Closed(), order=1).advance_chunk(5)
+    return time.perf_counter() - t0
+
+
+if __name__ == "__main__":  # `python -m cosim._jit`: the set-up compiles the kernels once
+    print(COMPILE_NOTE if not cache_is_warm() else "kernels: compiled already", flush=True)
+    print(f"kernels ready in {warm_up():.1f} s", flush=True)

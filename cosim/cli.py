@@ -4,8 +4,15 @@
     cosim build-fmus [--out DIR]      build the 0-D organ-model FMUs from modelica/
     cosim benchmark [--quick]         print speed figures, one per line: 'name: value unit'
 
-User errors (bad input) and numerical failures print one message, no traceback, and exit with
-status 2 and 1 respectively.
+User errors (bad input) and numerical failures print one message, no traceback.
+
+exit status of `cosim run` (each with DIR/summary.json, whose "status" says the same, unless
+DIR itself is refused):
+  0    done (status "ok")
+  1    numerical failure ("failed"; the samples until the failure are kept)
+  2    input error ("input_error": scenario, option or output folder)
+  3    finished without reaching the requested periodic state ("no_periodic_state")
+  130  interrupted by SIGINT (Ctrl-C), 143 by SIGTERM ("interrupted"; the samples so far are kept)
 """
 
 from __future__ import annotations
@@ -13,12 +20,21 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
+import time
 from pathlib import Path
 
 from cosim import __version__
 from cosim.errors import CosimError, InputError, NumericalError
+from cosim.interrupts import Interrupted, Interrupts
 
 REPO = Path(__file__).resolve().parent.parent
+
+EXIT = {"ok": 0, "failed": 1, "input_error": 2, "no_periodic_state": 3}
+
+OUTPUT_RULE = """\
+output folder: DIR is created if missing; cosim writes only its own files there (listed in
+DIR/.cosim-run.json) and replaces only those; a DIR holding anything else is refused before the
+run unless --force, which keeps those files. The scenario's own folder is never a valid DIR."""
 
 
 def _progress(info: dict):
@@ -31,51 +47,124 @@ def _progress(info: dict):
 
 
 def cmd_run(args) -> int:
-    from cosim import scenario as sc
-    from cosim.results import write_result
-    from cosim.run import run
+    interrupts = Interrupts()
+    with interrupts.installed():
+        return _run(args, interrupts)
 
-    scen = sc.load(args.scenario)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("the output folder is a file", source=str(out), key="--out",
-                         allowed="a folder (created if missing)")
-    with _located(scen):
-        solver = scen.solver()
-        probes = scen.probes()
-    if not args.quiet:
-        net = scen.network
-        for note in scen.notes:
-            print(f"note: {note}", file=sys.stderr)
-        print(f"cosim {__version__}: {scen.name}: {len(net.vessels)} vessel(s), "
-              f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
-              f"{solver.order}, dt = {solver.dt:.3g} s", file=sys.stderr)
-    extra = {"scenario": str(scen.path), "scenario_name": scen.name,
-             "initial_state": scen.initial_state, "notes": scen.notes}
+
+def _run(args, interrupts: Interrupts) -> int:
+    from cosim.output_folder import OutputFolder
+    from cosim.results import run_file_names, write_result, write_summary_only
+
+    def say(msg: str):
+        if not args.quiet:
+            print(msg, file=sys.stderr, flush=True)
+
+    wall0 = time.perf_counter()
+    scenario = Path(args.scenario)
+    folder = OutputFolder.prepare(args.out, scenario=scenario, force=args.force)
+    extra = {"scenario": str(scenario)}
+
+    def stopped_before_start(status: str, err: Exception, code: int) -> int:
+        from cosim.run import _versions
+        summary = {"status": status, "error": str(err), "exit_code": code,
+                   "stop_reason": str(err) if status == "interrupted" else status.replace("_", " "),
+                   "wall_time_s": time.perf_counter() - wall0, "versions": _versions(), **extra}
+        with interrupts.deferred(raise_pending=False):
+            write_summary_only(folder, summary)
+        return code
+
     try:
-        with _located(scen):
+        scen, solver, probes = _prepare(args, folder, say, extra)
+    except InputError as err:
+        stopped_before_start("input_error", err, 2)
+        raise
+    except NumericalError as err:   # e.g. a fixed dt above the CFL limit at the start
+        stopped_before_start("failed", err, 1)
+        raise
+    except Interrupted as err:
+        print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
+        return stopped_before_start("interrupted", err, err.exit_code)
+    from cosim.run import run
+    try:
+        with interrupts.deferred(), _located(scen):
             result = run(solver, probes=probes, stop=scen.stop,
                          sample_interval=scen.sample_interval, period=scen.period,
-                         progress=None if args.quiet else _progress, progress_every=2.0)
+                         progress=None if args.quiet else _progress, progress_every=2.0,
+                         should_stop=interrupts.pending, spill_dir=folder.path)
     except NumericalError as err:
         partial = getattr(err, "partial", None)
         if partial is not None:
-            _write(write_result, partial, out, plots=False, extra_summary=extra)
-            print(f"cosim: the samples recorded until the failure are in {out}/", file=sys.stderr)
+            with interrupts.deferred(raise_pending=False):
+                write_result(partial, folder, plots=False,
+                             extra_summary={**extra, "exit_code": 1})
+            partial.series.close()
+            print(f"cosim: the samples recorded until the failure are in {folder.given}/",
+                  file=sys.stderr)
+        else:
+            stopped_before_start("failed", err, 1)
         raise
-    written = _write(write_result, result, out, plots=scen.plots, extra_summary=extra)
-    if not args.quiet:
-        print(f"{result.stop.reason}; wall time {result.wall_time:.2f} s", file=sys.stderr)
-        print(f"wrote {len(written)} files to {out}/", file=sys.stderr)
-    return 0
+    except Interrupted as err:      # arrived between the preparation and the first chunk
+        print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
+        return stopped_before_start("interrupted", err, err.exit_code)
+    code = interrupts.exit_code if result.status == "interrupted" else EXIT[result.status]
+    with interrupts.deferred(raise_pending=False):
+        written = write_result(result, folder, plots=scen.plots and result.status != "interrupted",
+                               extra_summary={**extra, "exit_code": code})
+    result.series.close()
+    if result.status == "interrupted":
+        print(f"cosim: {result.stop.reason}; the samples so far are in {folder.given}/ "
+              f"(exit {code})", file=sys.stderr)
+        return code
+    say(f"{result.stop.reason}; wall time {result.wall_time:.2f} s")
+    say(f"wrote {len(written)} files to {folder.given}/")
+    if code == 3:
+        print(f"cosim: {result.stop.reason}: the last cycle is not periodic to the requested "
+              "tolerance (exit 3)", file=sys.stderr)
+    return code
 
 
-def _write(writer, result, out: Path, **kw):
-    try:
-        return writer(result, out, **kw)
-    except OSError as err:
-        raise InputError(f"cannot write the results: {err.strerror or err}", source=str(out),
-                         key="--out", allowed="a writable folder") from None
+def _prepare(args, folder, say, extra: dict):
+    """Scenario, solver and probes of a run, with its checks: names in the output folder,
+    warnings, the first compile, the memory and cost limits."""
+    from cosim import _jit
+    from cosim import scenario as sc
+    from cosim.limits import check_cost, estimate
+    from cosim.results import run_file_names
+
+    scen = sc.load(args.scenario, limits=not args.no_limits)
+    extra.update({"scenario_name": scen.name, "initial_state": scen.initial_state,
+                  "notes": scen.notes, "warnings": list(getattr(scen, "warnings", []))})
+    folder.refuse_clashes(run_file_names([v.name for v in scen.vessels],
+                                         [p.name for p in scen.probes()]))
+    for w in getattr(scen, "warnings", []):
+        print(f"cosim: warning: {w}", file=sys.stderr, flush=True)
+    if not _jit.cache_is_warm():
+        say(f"cosim: {_jit.COMPILE_NOTE}")
+        say(f"cosim: kernels compiled in {_jit.warm_up():.1f} s")
+    with _located(scen):
+        solver = scen.solver()
+        probes = scen.probes()
+    for note in scen.notes:
+        say(f"note: {note}")
+    net = scen.network
+    say(f"cosim {__version__}: {scen.name}: {len(net.vessels)} vessel(s), "
+        f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
+        f"{solver.order}, dt = {solver.dt:.3g} s")
+    est = estimate(solver, scen.stop, scen.sample_interval, len(probes))
+    extra["estimate"] = est
+    limits = not args.no_limits and getattr(scen, "limits", True)
+    if hasattr(scen, "size_keys"):
+        time_key, cell_keys = scen.size_keys()
+    else:   # openBF files
+        time_key = "solver.cycles"
+        cell_keys = [f"network[{v.name}].L" for v in scen.vessels]
+    biggest = max(range(len(scen.vessels)), key=lambda i: scen.vessels[i].n_cells)
+    check_cost(est, limits=limits, source=str(scen.path), time_key=time_key,
+               cell_key=cell_keys[biggest])
+    say(f"running: {est['cells']} cells, about {est['steps']:.3g} steps to "
+        f"t = {est['t_end_s']:.4g} s (at most)")
+    return scen, solver, probes
 
 
 @contextlib.contextmanager
@@ -98,10 +187,18 @@ def cmd_build_fmus(args) -> int:
         from cosim.lumped.errors import BuildError
     except ImportError:  # pragma: no cover
         BuildError = ()  # noqa: N806
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("the output folder is a file", source=str(out), key="--out",
+                         allowed="a folder (created if missing)")
     try:
-        paths = build_fmus(Path(args.out))
+        paths = build_fmus(out)
     except BuildError as err:  # type: ignore[misc]
         raise InputError(str(err)) from None
+    except OSError as err:
+        raise InputError(f"cannot write the FMUs: {err.strerror or err}",
+                         source=err.filename or str(out), key="--out",
+                         allowed="a folder you can write to") from None
     print(f"built {len(paths)} FMUs in {args.out}/", file=sys.stderr)
     return 0
 
@@ -111,13 +208,24 @@ def cmd_benchmark(args) -> int:
     return bench(quick=args.quick)
 
 
+_EXIT_HELP = __doc__[__doc__.index("exit status"):].rstrip()
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="cosim", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="cosim", description=__doc__.split("\n\n")[0],
+                                     epilog=_EXIT_HELP,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"cosim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("run", help="run a scenario file")
-    p.add_argument("scenario", help="scenario file (YAML)")
-    p.add_argument("--out", required=True, help="output folder")
+    p = sub.add_parser("run", help="run a scenario file", epilog=OUTPUT_RULE + "\n\n" + _EXIT_HELP,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", help="scenario file (YAML): cosim's format or an openBF file")
+    p.add_argument("--out", required=True, help="output folder (see below)")
+    p.add_argument("--force", action="store_true",
+                   help="run into a folder that holds files cosim did not write (they are kept)")
+    p.add_argument("--no-limits", action="store_true",
+                   help="run even if the estimated cost (cells x steps) or memory passes the "
+                        "limits (cosim/limits.py)")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("build-fmus", help="build the organ-model FMUs from modelica/")
@@ -129,6 +237,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
+    except Interrupted as err:
+        print(f"cosim: {err}", file=sys.stderr)
+        return err.exit_code
     except InputError as err:
         print(f"cosim: error: {err}", file=sys.stderr)
         return 2

@@ -1,8 +1,8 @@
 """Observers: probes that record, and the rules that stop a run.
 
 They are called by :func:`cosim.run.run` at every sample time (a fixed interval that is a whole
-number of steps). Probes keep their samples in arrays that grow geometrically, so a run's memory
-is what its samples take and nothing more.
+number of steps). Probes keep their samples in arrays that grow geometrically, and on disk
+beyond a size (:class:`SampleSeries`), so a long run's memory stays bounded.
 """
 
 from __future__ import annotations
@@ -35,28 +35,113 @@ def standard_probes(vessels) -> list[Probe]:
 
 
 class SampleSeries:
-    """Growable sample storage: times and (quantity, probe) values."""
+    """Growable sample storage: times and (quantity, probe) values.
 
-    def __init__(self, n_probes: int, capacity: int = 1024):
+    Row ``j`` holds ``t_j`` and the values of A, Q, u, P at every probe. The rows live in memory
+    up to ``memory_limit`` bytes; beyond, they move to a file in ``spill_dir`` (default: the
+    system's temporary folder; the file is named ``.cosim-tmp-series-*`` and removed by
+    :meth:`close` or when the series is garbage-collected) and are read back through a memory
+    map, so a long run's memory stays bounded while its whole history is kept.
+    """
+
+    MEMORY_LIMIT = 256 * 2**20
+    _BUFFER_ROWS = 4096
+
+    def __init__(self, n_probes: int, capacity: int = 1024, *,
+                 memory_limit: int = MEMORY_LIMIT, spill_dir=None):
         self.n = 0
-        self._t = np.empty(capacity)
-        self._v = np.empty((capacity, len(QUANTITIES), n_probes))
+        self.n_probes = n_probes
+        self._width = 1 + len(QUANTITIES) * n_probes
+        self._limit = int(memory_limit)
+        self._spill_dir = spill_dir
+        cap = max(1, min(capacity, self._limit // (8 * self._width) or 1))
+        self._rows = np.empty((cap, self._width))
+        self._file = None          # the spill file, once the rows no longer fit
+        self._on_disk = 0          # rows already in the file
+        self._map = None           # cached memory map of all rows (valid for self.n rows)
+
+    @property
+    def on_disk(self) -> bool:
+        return self._file is not None
+
+    @property
+    def path(self):
+        """The spill file (None while the samples are in memory)."""
+        return None if self._file is None else self._file.name
 
     def append(self, t: float, values: np.ndarray):
-        if self.n == self._t.shape[0]:
-            self._t = np.resize(self._t, 2 * self.n)
-            self._v = np.concatenate((self._v, np.empty_like(self._v)), axis=0)
-        self._t[self.n] = t
-        self._v[self.n] = values
+        if self._file is None:
+            if self.n == self._rows.shape[0]:
+                if 2 * self._rows.nbytes <= self._limit:
+                    self._rows = np.concatenate((self._rows, np.empty_like(self._rows)), axis=0)
+                else:
+                    self._spill()
+            if self._file is None:
+                row = self._rows[self.n]
+            else:
+                row = self._rows[self.n - self._on_disk]
+        else:
+            if self.n - self._on_disk == self._rows.shape[0]:
+                self._flush()
+            row = self._rows[self.n - self._on_disk]
+        row[0] = t
+        row[1:] = np.asarray(values).reshape(-1)
         self.n += 1
+        self._map = None
+
+    def _spill(self):
+        import tempfile
+        import weakref
+
+        from cosim.output_folder import TMP_PREFIX
+        self._file = tempfile.NamedTemporaryFile(prefix=TMP_PREFIX + "series-", suffix=".bin",
+                                                 dir=self._spill_dir, delete=False)
+        self._finalizer = weakref.finalize(self, _remove_file, self._file)
+        self._file.write(self._rows[:self.n].tobytes())
+        self._on_disk = self.n
+        self._rows = np.empty((min(self._BUFFER_ROWS, self._rows.shape[0]), self._width))
+
+    def _flush(self):
+        k = self.n - self._on_disk
+        if k:
+            self._file.write(self._rows[:k].tobytes())
+            self._on_disk = self.n
+        self._file.flush()
+
+    def _all(self) -> np.ndarray:
+        if self._file is None:
+            return self._rows[:self.n]
+        if self._map is None:
+            self._flush()
+            if self.n == 0:
+                return self._rows[:0]
+            self._map = np.memmap(self._file.name, dtype=np.float64, mode="r",
+                                  shape=(self.n, self._width))
+        return self._map
 
     @property
     def t(self) -> np.ndarray:
-        return self._t[:self.n]
+        return self._all()[:, 0]
 
     def values(self, quantity: str) -> np.ndarray:
         """(samples, probes) array of one quantity."""
-        return self._v[:self.n, QUANTITIES.index(quantity), :]
+        i = QUANTITIES.index(quantity)
+        return self._all()[:, 1 + i * self.n_probes:1 + (i + 1) * self.n_probes]
+
+    def close(self):
+        """Remove the spill file (the samples are gone after this)."""
+        if self._file is not None:
+            self._map = None
+            self._finalizer()
+
+
+def _remove_file(f):
+    import os
+    f.close()
+    try:
+        os.unlink(f.name)
+    except OSError:
+        pass
 
 
 class StopRule:

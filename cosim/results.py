@@ -6,93 +6,114 @@ Files of a run (``DIR`` is the output folder):
   the last cardiac cycle at ``x = 0, L/4, L/2, 3L/4, L`` (the probes ``<vessel>@x0`` ..
   ``<vessel>@x4``); header ``t,x0,x1,x2,x3,x4``; SI units (Pa, m^3/s, m^2, m/s), openBF's layout;
 * ``probe_<name>.csv``: the whole run at each user probe, header ``t,A,Q,u,P`` (SI); after a
-  numerical failure, every probe (the standard ones included) up to the failure;
+  numerical failure or an interrupt, every probe (the standard ones included) up to there;
 * ``summary.json``: status, stop reason, periodic-state verdict, counters, timings, versions;
 * ``waveforms.png``: pressure [mmHg] and flow [ml/s] over the last cycle at mid-length of the
   vessels (a selection of 12 in large networks) and at the probes, the pressure range along the
   network, and the pressure history of the first vessel.
 
-Everything is first written into a temporary folder beside ``DIR``, which replaces ``DIR`` as a
-whole only when complete: no half-written file, and no file of an earlier run beside this
-run's.
+Each file is written under a temporary name inside ``DIR`` and renamed into place when
+complete (:mod:`cosim.output_folder`): no half-written file, no file of an earlier run beside
+this run's, and nothing in ``DIR`` that cosim did not write is touched.
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from cosim.run import RunResult
+from cosim.output_folder import MANIFEST, OutputFolder
+from cosim.run import COMPLETE, RunResult
 from cosim.units import MMHG
 
+CSV_BLOCK = 65536
+"""Rows written at a time: a long probe history is never held twice in memory."""
 
-@contextlib.contextmanager
-def atomic_directory(out: Path):
-    """Yield a temporary folder beside ``out``; on success it replaces ``out`` as a whole.
 
-    ``out`` then holds this run's files only (a previous run's files do not survive beside
-    them); on failure ``out`` is left as it was.
-    """
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    old = None
-    try:
-        yield tmp
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(tmp, out)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+def run_file_names(vessels: list[str], probes: list[str]) -> set[str]:
+    """Every file name a run of these vessels and probes may write."""
+    names = {"summary.json", "waveforms.png", MANIFEST}
+    names |= {f"{_safe(v)}_{q}.csv" for v in vessels for q in "PQAu"}
+    names |= {f"probe_{_safe(p)}.csv" for p in probes}
+    return names
 
 
 def _write_csv(path: Path, header: list[str], columns: list[np.ndarray]):
-    data = np.column_stack(columns)
-    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.10e")
+    n = len(columns[0]) if columns else 0
+    with open(path, "w") as f:
+        f.write(",".join(header) + "\n")
+        for i in range(0, n, CSV_BLOCK):
+            block = np.column_stack([np.asarray(c[i:i + CSV_BLOCK]) for c in columns])
+            np.savetxt(f, block, delimiter=",", fmt="%.10e")
 
 
-def write_result(result: RunResult, out: Path, *, plots: bool = True,
+def _folder(out) -> OutputFolder:
+    return out if isinstance(out, OutputFolder) else OutputFolder.prepare(out)
+
+
+def write_result(result: RunResult, out, *, plots: bool = True,
                  extra_summary: dict | None = None) -> list[Path]:
-    """Write a (complete or failed) run's files into ``out``; returns the paths written."""
-    written = []
-    with atomic_directory(out) as tmp:
+    """Write a run's files into ``out`` (a path, checked by :class:`OutputFolder`, or a
+    prepared :class:`OutputFolder`); returns the paths written.
+
+    A complete run (status ``ok`` or ``no_periodic_state``) writes the last-cycle waveforms,
+    the user probes' histories and the plot; a failed or interrupted one writes every probe's
+    history (the standard ones included) up to where it stopped, and no plot."""
+    folder = _folder(out)
+    files: dict[str, Path] = {}
+    try:
         names = [p.name for p in result.probes]
         series = result.series
+        complete = result.status in COMPLETE
         std = set()
         sl = result.last_cycle()
         t = series.t[sl]
         for vessel in result.solver.names:
             cols = [f"{vessel}@x{i}" for i in range(5)]
             std.update(cols)
-            if result.status != "ok" or not all(c in names for c in cols):
+            if not complete or not all(c in names for c in cols):
                 continue
             idx = [names.index(c) for c in cols]
             for q in ("P", "Q", "A", "u"):
-                vals = series.values(q)[sl][:, idx]
-                _write_csv(tmp / f"{_safe(vessel)}_{q}.csv", ["t"] + [f"x{i}" for i in range(5)],
+                vals = np.asarray(series.values(q)[sl])[:, idx]
+                name = f"{_safe(vessel)}_{q}.csv"
+                files[name] = folder.temporary(name)
+                _write_csv(files[name], ["t"] + [f"x{i}" for i in range(5)],
                            [t] + [vals[:, k] for k in range(5)])
         for j, p in enumerate(result.probes):
-            if p.name in std and result.status == "ok":
+            if p.name in std and complete:
                 continue
-            _write_csv(tmp / f"probe_{_safe(p.name)}.csv", ["t", "A", "Q", "u", "P"],
+            name = f"probe_{_safe(p.name)}.csv"
+            files[name] = folder.temporary(name)
+            _write_csv(files[name], ["t", "A", "Q", "u", "P"],
                        [series.t] + [series.values(q)[:, j] for q in ("A", "Q", "u", "P")])
         summary = result.summary()
         if extra_summary:
             summary.update(extra_summary)
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
-        if plots and series.n > 1:
-            plot_waveforms(result, tmp / "waveforms.png")
-        written = [out / f.name for f in sorted(tmp.iterdir())]
-    return written
+        files["summary.json"] = folder.temporary("summary.json")
+        files["summary.json"].write_text(json.dumps(summary, indent=2, default=_json_default)
+                                         + "\n")
+        if plots and complete and series.n > 1:
+            files["waveforms.png"] = folder.temporary("waveforms.png")
+            plot_waveforms(result, files["waveforms.png"])
+        return folder.commit(files)
+    finally:
+        for tmp in files.values():
+            tmp.unlink(missing_ok=True)
+
+
+def write_summary_only(out, summary: dict) -> list[Path]:
+    """A run that stopped before its first step (input error, numerical failure at the start,
+    interrupt): ``summary.json`` alone, replacing an earlier run's files."""
+    folder = _folder(out)
+    tmp = folder.temporary("summary.json")
+    try:
+        tmp.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+        return folder.commit({"summary.json": tmp})
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def _safe(name: str) -> str:
@@ -154,7 +175,8 @@ def plot_waveforms(result: RunResult, path: Path):
     axes[2].set(ylabel="pressure [mmHg]", title="pressure along the network (last cycle)",
                 xlabel="vessel (x = 0 .. L within each)" if len(vessels) > 12 else "")
     first = names.index(f"{vessels[0]}@x2") if f"{vessels[0]}@x2" in names else 0
-    axes[3].plot(series.t, series.values("P")[:, first] / MMHG, lw=0.8)
+    every = max(1, series.n // 100_000)   # a long history is drawn from every k-th sample
+    axes[3].plot(series.t[::every], series.values("P")[::every, first] / MMHG, lw=0.8)
     axes[3].set(xlabel="time [s]", ylabel="pressure [mmHg]",
                 title=f"whole run at {names[first]}")
     for ax in axes:

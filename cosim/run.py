@@ -4,6 +4,15 @@ Sample times are ``t0 + j * sample_interval``; each interval is a whole number o
 automatic step is chosen to divide it, a fixed one must). After each interval the probes record
 and the stop rule decides. A numerical failure stops the run; what was recorded until then is
 kept on the exception (``err.partial``) so that nothing already computed is lost.
+
+The solver advances in chunks sized in wall time (about ``chunk_seconds`` each, from the steps
+per second measured on the previous chunk; an interval of more steps than that is cut into
+pieces), so that between two chunks, well within a second, the run can report progress and see
+a request to stop (``should_stop``: an interrupt). An interrupted run returns with status
+``interrupted`` and the samples so far.
+
+Status of a result: ``ok``; ``no_periodic_state`` (ran to its last cycle without reaching the
+requested periodic state); ``interrupted``; ``failed`` (numerical failure, raised).
 """
 
 from __future__ import annotations
@@ -21,6 +30,12 @@ from cosim.observers import PeriodicState, Probe, SampleSeries, StopRule
 from cosim.solver import NetworkSolver
 
 ProgressCallback = Callable[[dict], None]
+
+COMPLETE = ("ok", "no_periodic_state")
+"""Statuses of a run that reached its end (its last-cycle waveforms are meaningful)."""
+
+FIRST_CHUNK_CELL_STEPS = 2e6
+"""Cell-steps of the first chunk, before the speed is measured (a few ms on one core)."""
 
 
 @dataclass
@@ -107,8 +122,14 @@ def steps_per_interval(solver: NetworkSolver, interval: float) -> int:
 
 def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_interval: float,
         period: float | None = None, progress: ProgressCallback | None = None,
-        progress_every: float = 1.0) -> RunResult:
-    """Run a fresh solver (at t = 0) until the stop rule says so. See the module doc."""
+        progress_every: float = 1.0, should_stop: Callable[[], str | None] | None = None,
+        chunk_seconds: float = 0.25, spill_dir=None,
+        memory_limit: int = SampleSeries.MEMORY_LIMIT) -> RunResult:
+    """Run a fresh solver (at t = 0) until the stop rule says so. See the module doc.
+
+    ``should_stop()`` is asked between chunks; a non-empty answer (e.g. ``"SIGINT"``) ends the
+    run with status ``interrupted``. ``spill_dir`` and ``memory_limit`` go to the
+    :class:`~cosim.observers.SampleSeries` (probe histories beyond that size go to disk)."""
     if solver.n != 0 or solver.t_start != 0.0:
         raise InputError("run() starts from t = 0: give it a new solver", key="solver",
                          value=f"t = {solver.t:g} s")
@@ -122,31 +143,48 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         stop.bind(sample_interval, [p.name for p in probes])
     m = steps_per_interval(solver, sample_interval)
     xs = np.array([p.x for p in probes])
-    series = SampleSeries(len(probes))
+    series = SampleSeries(len(probes), spill_dir=spill_dir, memory_limit=memory_limit)
     t_wall = time.perf_counter()
     last_report = t_wall
     result = RunResult(solver, probes, series, stop, sample_interval, period, 0.0)
 
     plan = solver.probe_plan(vidx, xs)
+    cells = max(int(solver.off[-1]), 1)
+    speed = [FIRST_CHUNK_CELL_STEPS / chunk_seconds / cells]   # steps per wall second
 
-    def record():
-        series.append(solver.t, solver.sample(plan))
+    def budget() -> int:
+        return max(1, int(speed[0] * chunk_seconds))
+
+    def timed(steps_before: int, wall_before: float):
+        took = time.perf_counter() - wall_before
+        steps = solver.steps_total - steps_before
+        if steps > 0 and took > 0:
+            speed[0] = steps / took
 
     cycle = period or getattr(stop, "period", None)
     spc = int(round(cycle / sample_interval)) if cycle else None
     try:
-        record()
+        series.append(solver.t, solver.sample(plan))
         while True:
             k = _samples_to_next_check(stop, series.n - 1, spc, sample_interval)
-            buf = np.empty((k, 4, len(probes)))
-            try:
-                solver.advance_chunk(k * m, plan, sample_interval, buf)
-            finally:  # keep what was sampled, also when the chunk failed
-                m = int(round(sample_interval / solver.dt))
-                n0 = solver.chunk_start_n
-                for j in range(min((solver.n - n0) // m, k)):
-                    series.append(solver.t_start + (n0 + (j + 1) * m) * solver.dt, buf[j])
-            done = stop.check(solver.t, series)
+            steps0, wall0 = solver.steps_total, time.perf_counter()
+            if budget() >= m:
+                k = min(k, max(1, budget() // m))
+                buf = np.empty((k, 4, len(probes)))
+                try:
+                    solver.advance_chunk(k * m, plan, sample_interval, buf)
+                finally:  # keep what was sampled, also when the chunk failed
+                    m = int(round(sample_interval / solver.dt))
+                    n0 = solver.chunk_start_n
+                    for j in range(min((solver.n - n0) // m, k)):
+                        series.append(solver.t_start + (n0 + (j + 1) * m) * solver.dt, buf[j])
+                timed(steps0, wall0)
+            elif not _interval_in_pieces(solver, plan, series, sample_interval, budget, timed,
+                                         should_stop):
+                result.status = "interrupted"
+            else:
+                m = steps_per_interval(solver, sample_interval)
+            done = result.status == "interrupted" or stop.check(solver.t, series)
             now = time.perf_counter()
             if progress is not None and (done or now - last_report >= progress_every):
                 last_report = now
@@ -154,6 +192,14 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
                 progress({"t": solver.t, "wall": now - t_wall, "period": period,
                           "change": hist[-1] if hist else None, "steps": solver.steps_total,
                           "done": done})
+            signal = None if done or should_stop is None else should_stop()
+            if signal:
+                result.status = "interrupted"
+            if result.status == "interrupted":
+                signal = signal or (should_stop() if should_stop else None) or "a request"
+                stop.reason = f"interrupted by {signal} at t = {solver.t:.6g} s"
+                result.extra["interrupted_by"] = signal
+                break
             if done:
                 break
     except NumericalError as err:
@@ -163,7 +209,35 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         err.partial = result
         raise
     result.wall_time = time.perf_counter() - t_wall
+    if result.status == "ok" and isinstance(stop, PeriodicState) and not stop.converged:
+        result.status = "no_periodic_state"
     return result
+
+
+def _interval_in_pieces(solver: NetworkSolver, plan, series: SampleSeries, interval: float,
+                        budget, timed, should_stop) -> bool:
+    """Advance one sample interval of more steps than a chunk takes, in pieces of at most
+    ``budget()`` steps, then record the sample. Returns False if ``should_stop`` answered
+    between two pieces (the interval is then left unfinished and unrecorded)."""
+    t_next = series.n * interval          # sample j is at t = j * interval
+    while True:
+        left = t_next - solver.t
+        steps = int(round(left / solver.dt))
+        if steps <= 0:
+            break
+        dt_before = solver.dt
+        steps0, wall0 = solver.steps_total, time.perf_counter()
+        solver.advance_chunk(min(steps, budget()))
+        timed(steps0, wall0)
+        if solver.dt != dt_before:        # a redone piece took a smaller step: re-align
+            left = t_next - solver.t
+            if left > 0:
+                solver.set_dt(left / max(1, math.ceil(left / solver.dt * (1 - 1e-12))),
+                              counted=False)
+        if should_stop is not None and should_stop():
+            return False
+    series.append(t_next, solver.sample(plan))
+    return True
 
 
 def _samples_to_next_check(stop: StopRule, done: int, per_cycle: int | None,

@@ -14,10 +14,10 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
 
 from cosim import boundary_conditions as bc
+from cosim import limits as lim
 from cosim.errors import InputError
 from cosim.observers import (
     PeriodicState, Probe, StopAfterCycles, StopAtTime, standard_probes,
@@ -26,6 +26,7 @@ from cosim.physics.blood import Blood
 from cosim.network import Network
 from cosim.solver import NetworkSolver
 from cosim.units import to_si
+from cosim.yaml_file import read_yaml
 from cosim.vessel import Vessel
 
 
@@ -194,6 +195,7 @@ class RunSpec(Strict):
     cycles: Optional[int] = Field(None, ge=1)
     periodic: Optional[PeriodicSpec] = None
     sample_interval: Annotated[Time, Field(gt=0)] = 1e-3
+    no_limits: bool = False
 
 
 class OutputSpec(Strict):
@@ -221,8 +223,11 @@ _TYPES = {"flow": ("flow", bc.Flow, "m^3/s"), "pressure": ("pressure", bc.Pressu
 class Scenario:
     """A validated scenario, ready to build its run."""
 
-    def __init__(self, spec: ScenarioSpec, path: Path):
+    def __init__(self, spec: ScenarioSpec, path: Path, *, limits: bool = True):
         self.spec, self.path, self.base = spec, path, path.parent
+        self.limits = limits and not spec.run.no_limits
+        lim.check_cells([(f"vessels[{i}]", v.length, v.dx) for i, v in enumerate(spec.vessels)],
+                        limits=self.limits, source=str(path))
         self.blood = Blood(spec.blood.rho, spec.blood.mu, spec.blood.profile_order,
                            spec.blood.friction)
         self.vessels = [self._vessel(v, f"vessels[{i}]") for i, v in enumerate(spec.vessels)]
@@ -240,6 +245,7 @@ class Scenario:
         self.sample_interval = spec.run.sample_interval
         self.plots = spec.output.plots
         self.notes: list[str] = []
+        self.warnings = self._plausibility()
 
     def _network(self) -> Network:
         spec = self.spec
@@ -268,6 +274,35 @@ class Scenario:
     @property
     def vessel(self) -> Vessel:
         return self.vessels[0]
+
+    def _plausibility(self) -> list[str]:
+        """Warnings for values far outside their physiological range (:mod:`cosim.limits`)."""
+        checks = []
+        for i, v in enumerate(self.spec.vessels):
+            key = f"vessels[{i}]"
+            checks.append(("length", f"{key}.length", v.length))
+            for k in ("radius", "radius_in", "radius_out"):
+                checks.append(("radius", f"{key}.{k}", getattr(v, k)))
+            if v.A0 is not None and v.A0 > 0:
+                checks.append(("radius", f"{key}.A0 (as a radius)", math.sqrt(v.A0 / math.pi)))
+            checks.append(("wall thickness", f"{key}.h0", v.h0))
+            checks.append(("Young's modulus", f"{key}.E", v.E))
+            checks.append(("stiffness beta", f"{key}.beta", v.beta))
+            checks.append(("vein stiffness K", f"{key}.K", v.K))
+        if self.period is not None:
+            checks.append(("period", "run.period" if self.spec.run.period is not None
+                           else "the period of the inflow table (see its time_unit)",
+                           self.period))
+        found = (lim.implausible(kind, key, value) for kind, key, value in checks
+                 if value is not None)
+        return [w for w in found if w]
+
+    def size_keys(self) -> tuple[str, list[str]]:
+        """The keys that set a run's length in time and each vessel's cells (for the limits)."""
+        r = self.spec.run
+        time_key = ("run.t_end" if r.t_end is not None else "run.cycles" if r.cycles is not None
+                    else "run.periodic.max_cycles")
+        return time_key, [f"vessels[{i}].dx" for i in range(len(self.spec.vessels))]
 
     def _err(self, what, key, value=None, allowed=None):
         return InputError(what, source=str(self.path), key=key, value=value, allowed=allowed)
@@ -417,15 +452,16 @@ def start(solver: NetworkSolver, initial_state: str, period, notes: list[str]):
                          "started at rest")
 
 
-def load(path: str | Path):
-    """Read and validate a scenario file: cosim's format, or an openBF network file."""
+def load(path: str | Path, *, limits: bool = True):
+    """Read and validate a scenario file: cosim's format, or an openBF network file.
+
+    ``limits``: refuse a grid whose memory passes :data:`cosim.limits.MAX_MEMORY` (a grid
+    beyond the machine's memory is always refused)."""
     path = Path(path)
     if not path.is_file():
-        raise InputError("scenario file not found", source=str(path))
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise InputError(f"not valid YAML: {err}", source=str(path)) from None
+        raise InputError("scenario file not found" if not path.exists() else
+                         "the scenario is not a file", source=str(path))
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise InputError("a scenario file must be a YAML mapping of keys to values",
                          source=str(path))
@@ -436,7 +472,7 @@ def load(path: str | Path):
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as err:
         raise InputError(_describe(err, data), source=str(path)) from None
-    return Scenario(spec, path)
+    return Scenario(spec, path, limits=limits)
 
 
 def _describe(err: ValidationError, data) -> str:

@@ -98,7 +98,9 @@ def test_bad_scenarios_give_one_clear_message(tmp_path, capsys, mutate, expect):
     assert str(sc) in err
     for e in expect:
         assert e in err, err
-    assert not out.exists()
+    # nothing ran: the output folder holds the summary of the refusal only
+    assert {p.name for p in out.iterdir()} == {"summary.json", ".cosim-run.json"}
+    assert json.loads((out / "summary.json").read_text())["status"] == "input_error"
 
 
 def test_bad_inflow_table_in_a_scenario(tmp_path, capsys):
@@ -266,7 +268,7 @@ def test_output_folder_that_is_a_file(tmp_path, capsys):
     f.write_text("x")
     assert main(["run", str(write(tmp_path, TINY)), "--out", str(f / "sub")]) == 2
     err = capsys.readouterr().err
-    assert "Traceback" not in err and "cannot write the results" in err
+    assert "Traceback" not in err and "cannot create the output folder" in err
     assert main(["run", str(write(tmp_path, TINY)), "--out", str(f)]) == 2
     assert "is a file" in capsys.readouterr().err
 

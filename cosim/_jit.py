@@ -26,7 +26,7 @@ numba.config.CACHE_DIR = str(Path(_base) / SOURCE_HASH)
 
 njit = numba.njit
 
-COMPILE_NOTE = "compiling kernels, once per machine, ~20 s"
+COMPILE_NOTE = "compiling kernels, once per machine, ~20-60 s (longer on a busy machine)"
 
 
 def cache_is_warm() -> bool:

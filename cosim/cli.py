@@ -54,7 +54,6 @@ def cmd_run(args) -> int:
 
 def _run(args, interrupts: Interrupts) -> int:
     from cosim.output_folder import OutputFolder
-    from cosim.results import run_file_names, write_result, write_summary_only
 
     def say(msg: str):
         if not args.quiet:
@@ -62,6 +61,8 @@ def _run(args, interrupts: Interrupts) -> int:
 
     wall0 = time.perf_counter()
     scenario = Path(args.scenario)
+    say(f"cosim {__version__}: {scenario}")
+    from cosim.results import write_result, write_summary_only   # numba, numpy: ~1 s
     folder = OutputFolder.prepare(args.out, scenario=scenario, force=args.force)
     extra = {"scenario": str(scenario)}
 
@@ -70,8 +71,13 @@ def _run(args, interrupts: Interrupts) -> int:
         summary = {"status": status, "error": str(err), "exit_code": code,
                    "stop_reason": str(err) if status == "interrupted" else status.replace("_", " "),
                    "wall_time_s": time.perf_counter() - wall0, "versions": _versions(), **extra}
-        with interrupts.deferred(raise_pending=False):
-            write_summary_only(folder, summary)
+        if getattr(err, "key", None) == "--out":     # the folder itself was refused
+            return code
+        try:
+            with interrupts.deferred(raise_pending=False):
+                write_summary_only(folder, summary)
+        except (InputError, OSError) as werr:
+            print(f"cosim: no summary.json written: {werr}", file=sys.stderr)
         return code
 
     try:
@@ -139,18 +145,19 @@ def _prepare(args, folder, say, extra: dict):
                                          [p.name for p in scen.probes()]))
     for w in getattr(scen, "warnings", []):
         print(f"cosim: warning: {w}", file=sys.stderr, flush=True)
+    net = scen.network
+    say(f"{scen.name}: {len(net.vessels)} vessel(s), {len(net.junctions)} junction(s), "
+        f"{sum(v.n_cells for v in net.vessels)} cells")
     if not _jit.cache_is_warm():
         say(f"cosim: {_jit.COMPILE_NOTE}")
-        say(f"cosim: kernels compiled in {_jit.warm_up():.1f} s")
+        with _heartbeat(say, "compiling", every=10.0):
+            took = _jit.warm_up()
+        say(f"cosim: kernels compiled in {took:.1f} s")
     with _located(scen):
         solver = scen.solver()
         probes = scen.probes()
     for note in scen.notes:
         say(f"note: {note}")
-    net = scen.network
-    say(f"cosim {__version__}: {scen.name}: {len(net.vessels)} vessel(s), "
-        f"{len(net.junctions)} junction(s), {int(solver.off[-1])} cells, order "
-        f"{solver.order}, dt = {solver.dt:.3g} s")
     est = estimate(solver, scen.stop, scen.sample_interval, len(probes))
     extra["estimate"] = est
     limits = not args.no_limits and getattr(scen, "limits", True)
@@ -162,9 +169,30 @@ def _prepare(args, folder, say, extra: dict):
     biggest = max(range(len(scen.vessels)), key=lambda i: scen.vessels[i].n_cells)
     check_cost(est, limits=limits, source=str(scen.path), time_key=time_key,
                cell_key=cell_keys[biggest])
-    say(f"running: {est['cells']} cells, about {est['steps']:.3g} steps to "
+    say(f"order {solver.order}, dt = {solver.dt:.3g} s: about {est['steps']:.3g} steps to "
         f"t = {est['t_end_s']:.4g} s (at most)")
     return scen, solver, probes
+
+
+@contextlib.contextmanager
+def _heartbeat(say, what: str, every: float):
+    """Say '<what> ... N s' every ``every`` seconds while the block runs (a thread: the numba
+    compiler lets it run)."""
+    import threading
+    done = threading.Event()
+    t0 = time.perf_counter()
+
+    def beat():
+        while not done.wait(every):
+            say(f"  {what} ... {time.perf_counter() - t0:.0f} s")
+
+    thread = threading.Thread(target=beat, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
 
 
 @contextlib.contextmanager

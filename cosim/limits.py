@@ -27,6 +27,9 @@ TYPICAL_SPEED = 1e7
 CI machine kind; `cosim benchmark` prints this machine's figure): used only to say how long a
 refused run would take."""
 
+LONG_RUN = 300.0
+"""[s] A run longer than this (a few hundred cardiac cycles) is long by its end time."""
+
 LIFT = "--no-limits, or run.no_limits: true in the scenario"
 
 
@@ -92,12 +95,13 @@ def estimate(solver, stop, sample_interval: float, n_probes: int) -> dict:
 
 def check_cost(est: dict, *, limits: bool, source: str, time_key: str, cell_key: str):
     """Raise InputError if the estimated cost passes MAX_CELL_STEPS (when ``limits``),
-    naming the key that makes it: the run's length in time when it asks for more than 1e8
-    steps, else the vessel with the most cells."""
+    naming the key that makes it: the run's length in time when it passes LONG_RUN, else the
+    cell size of the vessel with the most cells (which sets both the cells and, through the
+    CFL condition, the time step)."""
     cost = est["cell_steps"]
     if not limits or not cost > MAX_CELL_STEPS:
         return
-    key = time_key if est["steps"] > 1e8 else cell_key
+    key = time_key if est["t_end_s"] > LONG_RUN else cell_key
     raise InputError(
         f"the run is too large: estimated cost {cost:.3g} cell-steps ({est['cells']} cells x "
         f"{est['steps']:.3g} steps of dt = {est['dt_s']:.3g} s to t = {est['t_end_s']:.4g} s; "

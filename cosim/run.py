@@ -145,7 +145,7 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     xs = np.array([p.x for p in probes])
     series = SampleSeries(len(probes), spill_dir=spill_dir, memory_limit=memory_limit)
     t_wall = time.perf_counter()
-    last_report = t_wall
+    last_report = t_wall - progress_every + 0.5     # the first report after about 0.5 s
     result = RunResult(solver, probes, series, stop, sample_interval, period, 0.0)
 
     plan = solver.probe_plan(vidx, xs)
@@ -160,6 +160,20 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         steps = solver.steps_total - steps_before
         if steps > 0 and took > 0:
             speed[0] = steps / took
+
+    def report(done: bool):
+        nonlocal last_report
+        now = time.perf_counter()
+        if progress is not None and (done or now - last_report >= progress_every):
+            last_report = now
+            hist = getattr(stop, "history", None)
+            progress({"t": solver.t, "wall": now - t_wall, "period": period,
+                      "change": hist[-1] if hist else None, "steps": solver.steps_total,
+                      "done": done})
+
+    def between_pieces() -> bool:
+        report(False)
+        return bool(should_stop is not None and should_stop())
 
     cycle = period or getattr(stop, "period", None)
     spc = int(round(cycle / sample_interval)) if cycle else None
@@ -180,18 +194,12 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
                         series.append(solver.t_start + (n0 + (j + 1) * m) * solver.dt, buf[j])
                 timed(steps0, wall0)
             elif not _interval_in_pieces(solver, plan, series, sample_interval, budget, timed,
-                                         should_stop):
+                                         between_pieces):
                 result.status = "interrupted"
             else:
                 m = steps_per_interval(solver, sample_interval)
             done = result.status == "interrupted" or stop.check(solver.t, series)
-            now = time.perf_counter()
-            if progress is not None and (done or now - last_report >= progress_every):
-                last_report = now
-                hist = getattr(stop, "history", None)
-                progress({"t": solver.t, "wall": now - t_wall, "period": period,
-                          "change": hist[-1] if hist else None, "steps": solver.steps_total,
-                          "done": done})
+            report(done)
             signal = None if done or should_stop is None else should_stop()
             if signal:
                 result.status = "interrupted"
@@ -215,10 +223,11 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
 
 
 def _interval_in_pieces(solver: NetworkSolver, plan, series: SampleSeries, interval: float,
-                        budget, timed, should_stop) -> bool:
+                        budget, timed, between) -> bool:
     """Advance one sample interval of more steps than a chunk takes, in pieces of at most
-    ``budget()`` steps, then record the sample. Returns False if ``should_stop`` answered
-    between two pieces (the interval is then left unfinished and unrecorded)."""
+    ``budget()`` steps, then record the sample. ``between()`` is called after each piece;
+    returns False if it answered True (a stop: the interval is left unfinished and
+    unrecorded)."""
     t_next = series.n * interval          # sample j is at t = j * interval
     while True:
         left = t_next - solver.t
@@ -234,7 +243,7 @@ def _interval_in_pieces(solver: NetworkSolver, plan, series: SampleSeries, inter
             if left > 0:
                 solver.set_dt(left / max(1, math.ceil(left / solver.dt * (1 - 1e-12))),
                               counted=False)
-        if should_stop is not None and should_stop():
+        if between():
             return False
     series.append(t_next, solver.sample(plan))
     return True

@@ -1,0 +1,93 @@
+"""Shared pieces of the command-line corpus: a tiny scenario, a tree fingerprint, a runner."""
+
+import hashlib
+import json
+import os
+import stat
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from cosim.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+
+# 20 cells, 2 cycles of 0.8 s: about a second per run
+TINY = {
+    "name": "tiny",
+    "blood": {"rho": "1060 kg/m^3", "mu": "4 mPa*s"},
+    "vessels": [{"name": "radial", "length": "5 cm", "radius": "2 mm", "E": "400 kPa",
+                 "h0": "0.4 mm", "dx": "2.5 mm"}],
+    "inlet": {"type": "flow", "flow": {"table": "q.csv", "unit": "ml/s"}},
+    "outlet": {"type": "rcr", "R_p": "0.5 mmHg*s/ml", "R_d": "4 mmHg*s/ml", "C": "0.01 ml/mmHg"},
+    "probes": [{"name": "mid", "x": "2.5 cm"}],
+    "run": {"cycles": 2, "sample_interval": "2 ms"},
+}
+
+
+def tiny(**changes) -> dict:
+    """A copy of TINY; ``changes`` maps 'section.key' (or 'vessels.key') to a new value."""
+    data = json.loads(json.dumps(TINY))
+    for path, value in changes.items():
+        node = data["vessels"][0] if path.startswith("vessels.") else data
+        parts = path.split(".")[1:] if path.startswith("vessels.") else path.split(".")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        if value is None:
+            node.pop(parts[-1], None)
+        else:
+            node[parts[-1]] = value
+    return data
+
+
+def write_scenario(folder: Path, data: dict, name: str = "s.yaml") -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    t = np.linspace(0, 0.8, 81)
+    q = 2.0 + 3.0 * np.sin(np.pi * t / 0.3) ** 2 * (t < 0.3)
+    np.savetxt(folder / "q.csv", np.column_stack([t, q]), delimiter=",")
+    p = folder / name
+    p.write_text(yaml.safe_dump(data, sort_keys=False))
+    return p
+
+
+def tree(root: Path, skip: Path | None = None) -> dict:
+    """Every entry under ``root`` (except under ``skip``): content hash, mode, link target."""
+    out = {}
+    skip = Path(os.path.realpath(skip)) if skip is not None else None
+    for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
+        d = Path(dirpath)
+        if skip is not None and Path(os.path.realpath(d)) == skip:
+            dirnames[:] = []
+            continue
+        out[str(d.relative_to(root)) + "/"] = stat.S_IMODE(d.lstat().st_mode)
+        for name in dirnames + filenames:
+            p = d / name
+            rel = str(p.relative_to(root))
+            if p.is_symlink():
+                out[rel] = ("link", os.readlink(p))
+            elif p.is_file():
+                out[rel] = (stat.S_IMODE(p.stat().st_mode),
+                            hashlib.sha256(p.read_bytes()).hexdigest())
+    return out
+
+
+class Cli:
+    """Runs ``cosim`` in this process and keeps the exit code and the terminal output."""
+
+    def __init__(self, capsys):
+        self.capsys = capsys
+
+    def __call__(self, *args) -> tuple[int, str]:
+        code = main([str(a) for a in args])
+        err = self.capsys.readouterr().err
+        assert "Traceback" not in err, err
+        return code, err
+
+
+def summary(out: Path) -> dict:
+    return json.loads((Path(out) / "summary.json").read_text())
+
+
+PYTHON = sys.executable

@@ -62,12 +62,13 @@ def _run(args, interrupts: Interrupts) -> int:
     wall0 = time.perf_counter()
     scenario = Path(args.scenario)
     say(f"cosim {__version__}: {scenario}")
-    from cosim.results import write_result, write_summary_only   # numba, numpy: ~1 s
     folder = OutputFolder.prepare(args.out, scenario=scenario, force=args.force)
     extra = {"scenario": str(scenario)}
 
     def stopped_before_start(status: str, err: Exception, code: int) -> int:
-        from cosim.run import _versions
+        with interrupts.deferred(raise_pending=False):
+            from cosim.results import write_summary_only
+            from cosim.run import _versions
         summary = {"status": status, "error": str(err), "exit_code": code,
                    "stop_reason": str(err) if status == "interrupted" else status.replace("_", " "),
                    "wall_time_s": time.perf_counter() - wall0, "versions": _versions(), **extra}
@@ -91,6 +92,7 @@ def _run(args, interrupts: Interrupts) -> int:
     except Interrupted as err:
         print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
         return stopped_before_start("interrupted", err, err.exit_code)
+    from cosim.results import write_result
     from cosim.run import run
     try:
         with interrupts.deferred(), _located(scen):

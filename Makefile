@@ -21,6 +21,8 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[test]'
 	$(BIN)/cosim build-fmus
+	@# the solver's kernels: compiled once here (and cached), so that no run waits for them
+	$(BIN)/python -m cosim._jit
 	touch $(STAMP)
 
 fmus: setup

@@ -27,6 +27,12 @@ TINY = {
 }
 
 
+def _one_error(err: str) -> bool:
+    """One error line (after the line naming the scenario that every run prints first)."""
+    lines = err.splitlines()
+    return len(lines) == 2 and lines[0].startswith("cosim ") and lines[1].startswith("cosim: error")
+
+
 def write(tmp_path, data, name="s.yaml"):
     t = np.linspace(0, 0.8, 81)
     q = 2.0 + 3.0 * np.sin(np.pi * t / 0.3) ** 2 * (t < 0.3)
@@ -94,7 +100,7 @@ def test_bad_scenarios_give_one_clear_message(tmp_path, capsys, mutate, expect):
     out = tmp_path / "out"
     assert main(["run", str(sc), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "Traceback" not in err and err.count("\n") == 1
+    assert "Traceback" not in err and _one_error(err)
     assert str(sc) in err
     for e in expect:
         assert e in err, err
@@ -197,7 +203,7 @@ def test_bad_network_scenarios(tmp_path, capsys, mutate, expect):
     mutate(data)
     assert main(["run", str(write(tmp_path, data)), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1
+    assert _one_error(err)
     for e in expect:
         assert e in err, err
 
@@ -284,6 +290,6 @@ def test_run_and_numerics_errors_name_file_and_key(tmp_path, capsys, mutate, exp
     sc = write(tmp_path, data)
     assert main(["run", str(sc), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert str(sc) in err and err.count("\n") == 1
+    assert str(sc) in err and _one_error(err)
     for e in expect:
         assert e in err, err

@@ -161,3 +161,18 @@ def test_leftovers_of_a_killed_write_are_cosims(tmp_path, cli, leftover):
     assert not (out / leftover).exists()
     names = set(os.listdir(out))
     assert not [n for n in names if n.startswith(TMP_PREFIX)]
+
+
+def test_parent_relative_out_from_inside_the_folder(tmp_path, cli, monkeypatch):
+    """`--out ../thatfolder` run from inside thatfolder: refused (it holds the user's files);
+    with --force the files are kept and the results written beside them."""
+    sc = write_scenario(tmp_path / "proj", TINY)
+    here = _user_folder(tmp_path / "thatfolder")
+    monkeypatch.chdir(here)
+    before = tree(tmp_path)
+    code, err = cli("run", sc, "--out", "../thatfolder")
+    assert code == 2 and "thesis.txt" in err
+    assert tree(tmp_path) == before
+    assert cli("run", sc, "--out", "../thatfolder", "--force", "--quiet")[0] == 0
+    _unchanged(here)
+    assert summary(here)["status"] == "ok"

@@ -61,8 +61,8 @@ def _run(args, interrupts: Interrupts) -> int:
 
     wall0 = time.perf_counter()
     scenario = Path(args.scenario)
-    say(f"cosim {__version__}: {scenario}")
-    folder = OutputFolder.prepare(args.out, scenario=scenario, force=args.force)
+    with interrupts.deferred(raise_pending=False):     # a signal now is seen just below
+        folder = OutputFolder.prepare(args.out, scenario=scenario, force=args.force)
     extra = {"scenario": str(scenario)}
 
     def stopped_before_start(status: str, err: Exception, code: int) -> int:
@@ -82,6 +82,9 @@ def _run(args, interrupts: Interrupts) -> int:
         return code
 
     try:
+        say(f"cosim {__version__}: {scenario}")
+        if interrupts.signum is not None:
+            raise Interrupted(interrupts.signum)
         scen, solver, probes = _prepare(args, folder, say, extra)
     except InputError as err:
         stopped_before_start("input_error", err, 2)

@@ -14,7 +14,7 @@ from cosim.cli import main
 
 REPO = Path(__file__).resolve().parents[2]
 
-# 20 cells, 2 cycles of 0.8 s: about a second per run
+# 20 cells, 2 cycles of 0.8 s: a fraction of a second per run
 TINY = {
     "name": "tiny",
     "blood": {"rho": "1060 kg/m^3", "mu": "4 mPa*s"},
@@ -24,6 +24,7 @@ TINY = {
     "outlet": {"type": "rcr", "R_p": "0.5 mmHg*s/ml", "R_d": "4 mmHg*s/ml", "C": "0.01 ml/mmHg"},
     "probes": [{"name": "mid", "x": "2.5 cm"}],
     "run": {"cycles": 2, "sample_interval": "2 ms"},
+    "output": {"plots": False},          # the plot takes a second; one test draws it
 }
 
 

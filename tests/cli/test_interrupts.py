@@ -98,5 +98,6 @@ def test_an_interrupt_before_the_first_step_leaves_a_summary(tmp_path):
     proc.send_signal(signal.SIGTERM)
     err = proc.communicate(timeout=30)[1]
     assert proc.returncode == 143, err
+    assert (out / "summary.json").exists(), err
     s = summary(out)
     assert s["status"] == "interrupted" and s["exit_code"] == 143

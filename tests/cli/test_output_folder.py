@@ -66,7 +66,7 @@ def test_force_never_overwrites_a_user_file_with_a_cosim_name(tmp_path, cli):
 
 
 def test_an_earlier_runs_folder_is_reused_and_an_edited_file_is_the_users(tmp_path, cli):
-    sc = write_scenario(tmp_path / "proj", TINY)
+    sc = write_scenario(tmp_path / "proj", dict(TINY, output={"plots": True}))
     out = tmp_path / "results"
     assert cli("run", sc, "--out", out, "--quiet")[0] == 0
     manifest = (out / MANIFEST).read_text()

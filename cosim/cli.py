@@ -158,7 +158,8 @@ def _prepare(args, folder, say, extra: dict):
         with _heartbeat(say, "compiling", every=10.0):
             took = _jit.warm_up()
         say(f"cosim: kernels compiled in {took:.1f} s")
-    with _located(scen):
+    with _located(scen), _heartbeat(say, "building the solver and its initial state",
+                                    every=5.0):
         solver = scen.solver()
         probes = scen.probes()
     for note in scen.notes:

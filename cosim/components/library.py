@@ -87,13 +87,23 @@ def terminal_port(cond, name: str, fmi: str = "2.0") -> Port | None:
     return port
 
 
+def _terminal_name(network, i, side) -> str:
+    node = network.nodes[i][side] if network.nodes else f"{network.vessels[i].name}.{side}"
+    return f"terminal {node}"
+
+
+def terminal_names(network) -> list[str]:
+    """The names :func:`with_fmu_terminals` gives the FMU terminals of a network."""
+    return [_terminal_name(network, i, side) for (i, side), c in network.conditions.items()
+            if isinstance(c, (bc.RCR, bc.Resistance))]
+
+
 def with_fmu_terminals(network, fmi: str = "2.0"):
     """The network with every native RCR and resistance end replaced by its FMU twin; each
     component is named after its node (``terminal <node>``)."""
     conditions = {}
     for (i, side), cond in network.conditions.items():
-        node = network.nodes[i][side] if network.nodes else f"{network.vessels[i].name}.{side}"
-        port = terminal_port(cond, f"terminal {node}", fmi)
+        port = terminal_port(cond, _terminal_name(network, i, side), fmi)
         conditions[(i, side)] = port if port is not None else cond
     return replace(network, conditions=conditions)
 

@@ -5,10 +5,13 @@ automatic step is chosen to divide it, a fixed one must). After each interval th
 and the stop rule decides. A numerical failure stops the run; what was recorded until then is
 kept on the exception (``err.partial``) so that nothing already computed is lost.
 
-The solver advances in chunks sized in wall time (about ``chunk_seconds`` each, from the steps
-per second measured on the previous chunk; an interval of more steps than that is cut into
-pieces), so that between two chunks, well within a second, the run can report progress and see
-a request to stop (``should_stop``: an interrupt). An interrupted run returns with status
+The solver advances in chunks of samples up to the stop rule's next check (at most 1000 samples
+and ``CHUNK_CELL_STEPS`` cell-steps): a chunk is also the unit that is redone with a smaller step
+when the CFL limit would be broken, so its bounds depend on the run alone, never on the wall
+time, and a run gives the same numbers on a busy and on an idle machine (tested). Each chunk is
+advanced in pieces of about ``chunk_seconds`` of wall time (from the steps per second measured
+so far), and between two pieces, well within a second, the run reports progress and sees a
+request to stop (``should_stop``: an interrupt). An interrupted run returns with status
 ``interrupted`` and the samples so far.
 
 Status of a result: ``ok``; ``no_periodic_state`` (ran to its last cycle without reaching the
@@ -35,7 +38,10 @@ COMPLETE = ("ok", "no_periodic_state")
 """Statuses of a run that reached its end (its last-cycle waveforms are meaningful)."""
 
 FIRST_CHUNK_CELL_STEPS = 2e6
-"""Cell-steps of the first chunk, before the speed is measured (a few ms on one core)."""
+"""Cell-steps of the first piece, before the speed is measured (a few ms on one core)."""
+
+CHUNK_CELL_STEPS = 2e8
+"""Most cell-steps of one chunk (the unit of a CFL redo): a few seconds on one core."""
 
 
 @dataclass
@@ -164,15 +170,18 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
             cseries.append(t, sample_components_now(solver))
     cells = max(int(solver.off[-1]), 1)
     speed = [FIRST_CHUNK_CELL_STEPS / chunk_seconds / cells]   # steps per wall second
+    clock = [solver.steps_total, time.perf_counter()]
 
-    def budget() -> int:
+    def piece() -> int:
+        """Steps of the next piece: about chunk_seconds of wall time."""
         return max(1, int(speed[0] * chunk_seconds))
 
-    def timed(steps_before: int, wall_before: float):
-        took = time.perf_counter() - wall_before
-        steps = solver.steps_total - steps_before
-        if steps > 0 and took > 0:
-            speed[0] = steps / took
+    def measure():
+        now = time.perf_counter()
+        steps = solver.steps_total - clock[0]
+        if steps > 0 and now > clock[1]:
+            speed[0] = steps / (now - clock[1])
+        clock[0], clock[1] = solver.steps_total, now
 
     def report(done: bool):
         nonlocal last_report
@@ -185,6 +194,7 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
                       "done": done})
 
     def between_pieces() -> bool:
+        measure()
         report(False)
         return bool(should_stop is not None and should_stop())
 
@@ -194,27 +204,24 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         record(solver.t)
         while True:
             k = _samples_to_next_check(stop, series.n - 1, spc, sample_interval)
-            steps0, wall0 = solver.steps_total, time.perf_counter()
-            if budget() >= m:
-                k = min(k, max(1, budget() // m))
-                buf = np.empty((k, 4, len(probes)))
-                cbuf = np.empty((k, len(solver.component_variables)))
-                try:
-                    solver.advance_chunk(k * m, plan, sample_interval, buf, cbuf)
-                finally:  # keep what was sampled, also when the chunk failed
-                    m = int(round(sample_interval / solver.dt))
-                    n0 = solver.chunk_start_n
-                    for j in range(min((solver.n - n0) // m, k)):
-                        t_j = solver.t_start + (n0 + (j + 1) * m) * solver.dt
-                        series.append(t_j, buf[j])
-                        if cseries is not None:
-                            cseries.append(t_j, cbuf[j])
-                timed(steps0, wall0)
-            elif not _interval_in_pieces(solver, series, sample_interval, budget, timed,
-                                         between_pieces, record):
+            k = min(k, max(1, int(CHUNK_CELL_STEPS / cells) // m))
+            buf = np.empty((k, 4, len(probes)))
+            cbuf = np.empty((k, len(solver.component_variables)))
+            complete = False
+            try:
+                complete = solver.advance_chunk(k * m, plan, sample_interval, buf, cbuf,
+                                                piece=piece, between=between_pieces)
+            finally:  # keep what was sampled, also when the chunk failed or was stopped
+                m = int(round(sample_interval / solver.dt))
+                n0 = solver.chunk_start_n
+                for j in range(min((solver.n - n0) // m, k)):
+                    t_j = solver.t_start + (n0 + (j + 1) * m) * solver.dt
+                    series.append(t_j, buf[j])
+                    if cseries is not None:
+                        cseries.append(t_j, cbuf[j])
+            measure()
+            if not complete:
                 result.status = "interrupted"
-            else:
-                m = steps_per_interval(solver, sample_interval)
             done = result.status == "interrupted" or stop.check(solver.t, series)
             report(done)
             signal = None if done or should_stop is None else should_stop()
@@ -237,33 +244,6 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     if result.status == "ok" and isinstance(stop, PeriodicState) and not stop.converged:
         result.status = "no_periodic_state"
     return result
-
-
-def _interval_in_pieces(solver: NetworkSolver, series: SampleSeries, interval: float,
-                        budget, timed, between, record) -> bool:
-    """Advance one sample interval of more steps than a chunk takes, in pieces of at most
-    ``budget()`` steps, then record the sample. ``between()`` is called after each piece;
-    returns False if it answered True (a stop: the interval is left unfinished and
-    unrecorded)."""
-    t_next = series.n * interval          # sample j is at t = j * interval
-    while True:
-        left = t_next - solver.t
-        steps = int(round(left / solver.dt))
-        if steps <= 0:
-            break
-        dt_before = solver.dt
-        steps0, wall0 = solver.steps_total, time.perf_counter()
-        solver.advance_chunk(min(steps, budget()))
-        timed(steps0, wall0)
-        if solver.dt != dt_before:        # a redone piece took a smaller step: re-align
-            left = t_next - solver.t
-            if left > 0:
-                solver.set_dt(left / max(1, math.ceil(left / solver.dt * (1 - 1e-12))),
-                              counted=False)
-        if between():
-            return False
-    record(t_next)
-    return True
 
 
 def _samples_to_next_check(stop: StopRule, done: int, per_cycle: int | None,

@@ -26,9 +26,10 @@ import numpy as np
 from cosim.boundary_conditions import EndCondition, Periodic
 from cosim.errors import InputError, NumericalError
 from cosim.network import END, START, Network
+from cosim.packing import pack, work_arrays
 from cosim.numerics import codes
-from cosim.numerics.bundles import Ends, Layout, ProbePlan, Scheme, Work
-from cosim.numerics.kinetic import SCRATCH_ROWS, max_wave_speed
+from cosim.numerics.bundles import Ends, ProbePlan, Scheme
+from cosim.numerics.kinetic import max_wave_speed
 from cosim.numerics.ports import MODE_IMPLICIT, MODE_LAGGED, empty_ports
 from cosim.numerics.stepper import advance, periodic_ends, sample_probes, vessel_ends
 from cosim.physics.blood import Blood
@@ -57,10 +58,11 @@ class Snapshot:
 class NetworkSolver:
     """Steps a vessel network with the kinetic scheme of order 1 (the paper's) or 2.
 
-    Parameters: the network and the blood; ``order`` 1 or 2; ``limiter`` ``"minmod"`` or
-    ``"mc"`` (order 2); ``dt`` [s] or None for a CFL-chosen step; ``cfl`` the target Courant
-    number of a chosen step; the initial state (at t = 0) as pressures [Pa] and flows [m^3/s]:
-    a number for all cells, an array over the packed cells, or a dict of per-vessel values
+    Parameters: the network and the blood; ``order`` 1 or 2; ``limiter`` ``"mc"`` (the
+    default, as in scenario files) or ``"minmod"`` (order 2); ``dt`` [s] or None for a
+    CFL-chosen step; ``cfl`` the target Courant number of a chosen step; the initial state
+    (at t = 0) as pressures [Pa] and flows [m^3/s]: a number for all cells, an array over the
+    packed cells, or a dict of per-vessel values
     (default: each cell's ``P0``, i.e. ``A = A0``, and no flow). ``friction`` overrides the
     blood's friction coefficient per vessel (openBF's per-vessel ``gamma_profile``).
     ``interface`` is how vessel ends exchange with 0-D components (FMUs, :class:`~cosim.
@@ -69,7 +71,7 @@ class NetworkSolver:
     """
 
     def __init__(self, network: Network, blood: Blood, *, order: int = 2,
-                 limiter: str = "minmod", dt: float | None = None, cfl: float | None = None,
+                 limiter: str = "mc", dt: float | None = None, cfl: float | None = None,
                  initial_pressure=None, initial_flow=0.0,
                  friction: dict | None = None, interface: str = "implicit"):
         if order not in CFL_LIMIT:
@@ -91,61 +93,15 @@ class NetworkSolver:
         vessels = network.vessels
         nv = len(vessels)
         self.names = [v.name for v in vessels]
-        self.off = np.concatenate(([0], np.cumsum([v.n_cells for v in vessels]))).astype(np.int64)
-        self.law = np.array([v.law.code for v in vessels], dtype=np.int64)
-        self.A0 = np.concatenate([v.law.A0 for v in vessels])
-        self.K = np.concatenate([v.law.k for v in vessels])
-        self.P0 = np.concatenate([v.law.P0 for v in vessels])
-        self.gsin = np.array([v.g_sin for v in vessels])
-        self.dx = np.array([v.dx for v in vessels])
-        friction = friction or {}
-        self.kf = np.array([friction.get(v.name, blood.K_f) for v in vessels], dtype=float)
-        # ends: e = 2 v + (0 at x = 0, 1 at x = L)
-        self.end_kind = np.full(2 * nv, codes.END_JUNCTION, dtype=np.int64)
-        self.end_par = np.zeros((2 * nv, 4))
-        self.end_st = np.zeros((2 * nv, 4))
-        self.conditions: dict[int, EndCondition] = {}
-        for (i, side), cond in network.conditions.items():
-            e = 2 * i + side
-            self.conditions[e] = cond
-            self.end_kind[e] = cond.kind
-            self.end_par[e] = cond.parameters()
-            self.end_st[e] = cond.initial_state()
-        self.periodic = np.zeros(nv, dtype=np.bool_)
-        for i, v in enumerate(vessels):
-            kinds = {self.end_kind[2 * i], self.end_kind[2 * i + 1]}
-            if codes.END_PERIODIC in kinds:
-                if kinds != {codes.END_PERIODIC}:
-                    raise InputError("a periodic vessel needs Periodic() at both ends",
-                                     source=f"vessel {v.name!r}", key="boundary")
-                if v.inclination != 0.0:
-                    raise InputError("a periodic vessel must be horizontal",
-                                     source=f"vessel {v.name!r}", key="inclination")
-                self.periodic[i] = True
-        faces = [_face_laws(v.law, self.periodic[i]) for i, v in enumerate(vessels)]
-        for i, v in enumerate(vessels):
-            if v.g_sin != 0.0:  # hydrostatic reconstruction at every face (cosim.numerics.kinetic)
-                faces[i][3][1:v.n_cells] = True
-        self.fA0, self.fK, self.fP0 = (np.concatenate([f[k] for f in faces]) for k in range(3))
-        self.fgen = np.concatenate([f[3] for f in faces])
-        self.rA0 = np.sqrt(self.A0)
-        self.iK = 1.0 / self.K
-        self.frA0 = np.sqrt(self.fA0)
-        # horizontal arteries and uniform horizontal veins take the fused one-pass kernels
-        # (same numbers as the general path, tested)
-        self.fast = np.array([v.g_sin == 0.0 and not self.periodic[i]
-                              and (v.law.code == 0 or not f[3].any())
-                              for i, (v, f) in enumerate(zip(vessels, faces))], dtype=np.bool_)
-        jptr, jend = [0], []
-        for j in network.junctions:
-            jend.extend(2 * i + side for i, side in j.ends)
-            jptr.append(len(jend))
-        self.jptr = np.array(jptr, dtype=np.int64)
-        self.jend = np.array(jend, dtype=np.int64)
-        dmax = max([len(j.ends) for j in network.junctions], default=1)
-        self._J = np.zeros((9, dmax))
-        self._Jlaw = np.zeros(dmax, dtype=np.int64)
-        self._Jwork = np.zeros((dmax, 4))
+        packed = pack(network, blood, friction)
+        self.layout = lay = packed.layout
+        self.conditions = packed.conditions
+        self.end_kind, self.end_par, self.end_st = packed.end_kind, packed.end_par, packed.end_st
+        self.ends = Ends(self.end_kind, self.end_par, self.end_st)
+        # the packed arrays by name (read by the warm start, the observers and the tests)
+        (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0, self.fgen,
+         self.rA0, self.iK, self.frA0, self.fast, self.periodic, self.kf, self.gsin, self.dx,
+         self.jptr, self.jend) = lay[:-1]
         # state
         nc = int(self.off[-1])
         P = self.P0.copy() if initial_pressure is None else self._per_cell(initial_pressure, "initial_pressure")
@@ -158,26 +114,16 @@ class NetworkSolver:
                                  source=f"vessel {v.name!r}", key="initial_pressure")
         self.Q = self._per_cell(initial_flow, "initial_flow")
         self.reset_incoming_invariants()
-        self._S = np.zeros((SCRATCH_ROWS, nc + nv))
-        self._dA, self._dQ, self._A1, self._Q1 = (np.zeros(nc) for _ in range(4))
-        self.endA, self.endU, self._eA, self._eU, self._qsum = (np.zeros(2 * nv) for _ in range(5))
-        self.vol = np.zeros(2 * nv)
-        self.diag = np.zeros(codes.DIAG_SIZE)
+        self.work = work_arrays(network, lay)
+        (self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU, self._eA,
+         self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag) = self.work
         self._diag_scratch = np.zeros(codes.DIAG_SIZE)
+        self._work_sampling = self.work._replace(diag=self._diag_scratch)
         self._no_plan = (ProbePlan(*(np.zeros(0, dtype=np.int64),) * 3, np.zeros(0)), 0,
                          np.zeros((1, 4, 0)))
         self._series = np.zeros((2 * nv, 1))
         self._timed = [e for e, c in self.conditions.items() if c.kind in codes.TIME_DEPENDENT]
-        self.layout = Layout(self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK,
-                             self.fP0, self.fgen, self.rA0, self.iK, self.frA0, self.fast,
-                             self.periodic, self.kf, self.gsin, self.dx, self.jptr, self.jend,
-                             float(blood.rho))
-        self.ends = Ends(self.end_kind, self.end_par, self.end_st)
         self.scheme = Scheme(order, LIMITERS[limiter], float(self.cfl_limit))
-        self.work = Work(self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU,
-                         self._eA, self._eU, self._qsum, self.vol, self._J, self._Jlaw,
-                         self._Jwork, self.diag)
-        self._work_sampling = self.work._replace(diag=self._diag_scratch)
         self.components = []
         for cond in self.conditions.values():
             comp = getattr(cond, "component", None)
@@ -307,10 +253,11 @@ class NetworkSolver:
             fill_input_series(self, m)
 
     def advance(self, m: int, plan=None, sample_every: int = 0, samples=None,
-                comp_samples=None):
+                comp_samples=None, sample_offset: int = 0):
         """Advance by m steps, recording the probes of ``plan`` into ``samples`` (and the
-        components' variables into ``comp_samples``) every ``sample_every`` steps. Raises
-        NumericalError on failure (state: last good step)."""
+        components' variables into ``comp_samples``) every ``sample_every`` steps, counted from
+        ``sample_offset`` steps before this call. Raises NumericalError on failure (state:
+        last good step)."""
         if m <= 0:
             return
         self.start_components()
@@ -321,8 +268,8 @@ class NetworkSolver:
             comp_samples = np.zeros((max(len(samples), 1), len(self.ports.probe_comp)))
         status, k, v, where, value = advance(
             self.A, self.Q, self.layout, self.ends, self._series, self.scheme, self.work,
-            self.ports, self.dt, m, self.t_start, self.n, sample_every, plan, samples,
-            comp_samples)
+            self.ports, self.dt, m, self.t_start, self.n, sample_every, sample_offset, plan,
+            samples, comp_samples)
         self.n += k
         self.steps_total += k
         if status != codes.OK:
@@ -385,17 +332,29 @@ class NetworkSolver:
         return _SIDE_NAMES[side]
 
     def advance_chunk(self, m: int, plan=None, sample_interval: float | None = None,
-                      samples=None, comp_samples=None):
+                      samples=None, comp_samples=None, *, piece=None, between=None) -> bool:
         """Advance m steps; with an automatic dt, redo the chunk with a smaller step when the
         CFL limit would be broken. With a probe plan, record ``len(samples)`` samples evenly
-        over the chunk (``sample_interval`` apart, a whole number of steps)."""
+        over the chunk (``sample_interval`` apart, a whole number of steps).
+
+        The chunk may be advanced in pieces of at most ``piece()`` steps, with ``between()``
+        asked after each: True stops the chunk there (returns False; the state and the samples
+        are those of the last piece). A redo always starts again from the chunk's start, so
+        the result does not depend on the pieces (nor on the wall time that sizes them).
+        Returns True when the chunk is complete."""
         while True:
             snap = self.snapshot()
             self.chunk_start_n = self.n
             try:
                 every = 0 if plan is None else int(round(sample_interval / self.dt))
-                self.advance(m, plan, every, samples, comp_samples)
-                return
+                done = 0
+                while done < m:
+                    size = m - done if piece is None else min(m - done, max(1, int(piece())))
+                    self.advance(size, plan, every, samples, comp_samples, sample_offset=done)
+                    done += size
+                    if done < m and between is not None and between():
+                        return False
+                return True
             except _CflViolation as err:
                 if self.fixed_dt:
                     raise NumericalError(err.what, vessel=err.vessel, time=err.time,
@@ -526,24 +485,3 @@ class _CflViolation(NumericalError):
     def __init__(self, what, *, vessel, time, hint, admissible):
         super().__init__(what, vessel=vessel, time=time, hint=hint)
         self.what, self.hint, self.admissible = what, hint, admissible
-
-
-def _face_laws(law, periodic: bool):
-    """Face laws of the hydrostatic reconstruction: face j between cells j-1 and j; for a
-    periodic vessel face 0 joins cell n-1 to cell 0. Returns (A0*, k*, P0*, general flag)."""
-    n = len(law)
-    fA0 = np.zeros(n + 1)
-    fK = np.zeros(n + 1)
-    fP0 = np.zeros(n + 1)
-    fgen = np.zeros(n + 1, dtype=np.bool_)
-    left = np.arange(n + 1) - 1
-    right = np.arange(n + 1)
-    left[0] = n - 1
-    right[n] = 0
-    idx = np.arange(0 if periodic else 1, n)
-    L, R = left[idx], right[idx]
-    fA0[idx] = np.minimum(law.A0[L], law.A0[R])
-    fK[idx] = np.maximum(law.k[L], law.k[R])
-    fP0[idx] = np.maximum(law.P0[L], law.P0[R])
-    fgen[idx] = ((law.A0[L] != law.A0[R]) | (law.k[L] != law.k[R]) | (law.P0[L] != law.P0[R]))
-    return fA0, fK, fP0, fgen

@@ -245,19 +245,20 @@ def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
 
 @njit(cache=True)
 def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0, sample_every,
-            plan, samples, comp_samples):
+            sample_offset, plan, samples, comp_samples):
     """Advance (A, Q) in place by n_steps steps of size dt, from t = t_start + n0 dt.
 
     ``series[e, k]``: the time-dependent end values at t_start + (n0 + k) dt.
     ``work.vol[e]`` accumulates the volume through each vessel end [m^3] (positive in +x). With
     ``sample_every > 0`` the probes of the plan (:class:`~cosim.numerics.bundles.ProbePlan`) are
-    recorded into ``samples[j]`` after every ``sample_every`` steps, and the components'
+    recorded into ``samples[j]`` after every ``sample_every`` steps, counted from
+    ``sample_offset`` steps before this call (a chunk advanced in pieces), and the components'
     recorded variables into ``comp_samples[j]``. Components (``ports``) step after the vessels,
     with the inputs the vessels delivered over the step.
     Returns (status, steps taken, vessel, where, value); ``value`` is the largest
     (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure, the failing area [m^2] when an updated
-    area leaves its tube law's range, NaN otherwise. ``samples[:steps taken // sample_every]``
-    are written (a failure while sampling leaves that step's sample out: its state is kept
+    area leaves its tube law's range, NaN otherwise. ``samples[:(sample_offset + steps taken)
+    // sample_every]`` are written (a failure while sampling leaves that step's sample out: its state is kept
     for the error message, but the step is not counted).
     """
     nc = A.shape[0]
@@ -315,13 +316,13 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
             commit_end(ends.kind[e], -1.0 if e % 2 == 0 else 1.0, ends.par[e], ends.st[e],
                        qsum[e], dt)
             work.vol[e] += dt * qsum[e]
-        if sample_every > 0 and (k + 1) % sample_every == 0:
+        if sample_every > 0 and (sample_offset + k + 1) % sample_every == 0:
             st, v, where, _ = vessel_ends(A, Q, lay, ends, series[:, k + 1], 0.0, t_n + dt, sch,
                                           work, ports)
             if st != OK:
                 return st, k, v, where, math.nan
             periodic_ends(A, Q, off, lay.periodic, work.endA, work.endU)
-            j = (k + 1) // sample_every - 1
+            j = (sample_offset + k + 1) // sample_every - 1
             sample_probes(A, Q, lay, work.endA, work.endU, plan, samples[j])
             if not external and ports.probe_comp.shape[0] > 0:
                 st = sample_components(ports, comp_samples[j])

@@ -54,9 +54,11 @@ def _duration(seconds: float) -> str:
     return f"{seconds:.3g} s"
 
 
-def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source: str):
+def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source: str,
+                blame: str = "dx"):
     """``vessels``: (key of the vessel, length [m], dx [m]). Raises InputError before any grid
-    is allocated if the cells need more memory than allowed (see the module doc)."""
+    is allocated if the cells need more memory than allowed (see the module doc), naming the
+    key ``<vessel key>.<blame>`` of the vessel with the most cells."""
     counts = [(key, length / dx, length, dx) for key, length, dx in vessels
               if length > 0 and dx > 0]    # other values are the vessel's own errors
     if not counts:
@@ -72,7 +74,7 @@ def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source
             + (f"this machine has ({_bytes(have)})" if over_machine
                else f"the limit of {_bytes(MAX_MEMORY)}"))
     raise InputError(what + f"; the most cells, {n:.3g}, come from length {length:.4g} m / dx "
-                     f"{dx:.4g} m", source=source, key=f"{key}.dx",
+                     f"{dx:.4g} m", source=source, key=f"{key}.{blame}",
                      allowed="a larger dx or a shorter length" + (
                          "" if over_machine else f"; to run it anyway: {LIFT}"))
 

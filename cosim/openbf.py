@@ -47,6 +47,7 @@ import yaml
 
 from cosim.boundary_conditions import RCR, Flow, PeriodicTable, Reflection
 from cosim.errors import InputError
+from cosim.limits import check_cells
 from cosim.network import Network
 from cosim.observers import PeriodicState, Probe, standard_probes
 from cosim.physics.blood import Blood
@@ -238,6 +239,7 @@ class OpenBFScenario:
             h0 = lambda x: radius(x) * (0.2802 * np.exp(-505.3 * radius(x))  # noqa: E731
                                         + 0.1324 * np.exp(-11.14 * radius(x)))
         area = lambda x: np.pi * radius(x) ** 2  # noqa: E731
+        check_cells([(where, L, L / M)], limits=True, source=self.source, blame="L")
         try:
             v = Vessel.artery(label, L, L / M, area, E=E, h0=h0, P0=pext)
         except InputError as err:

@@ -34,6 +34,19 @@ def _latin1(tmp_path):
                                           sort_keys=False).encode("latin-1"))
 
 
+def _openbf(tmp_path, **vessel):
+    (tmp_path / "proj").mkdir()
+    (tmp_path / "proj" / "x_inlet.dat").write_text("0 1e-6\n0.5 3e-6\n1.0 1e-6\n")
+    v = {"label": "a", "sn": 1, "tn": 2, "L": 0.05, "E": 4e5, "R0": 0.003, "R1": 1e8,
+         "R2": 1e9, "Cc": 1e-10, **vessel}
+    d = {"project_name": "x", "blood": {"rho": 1060.0, "mu": 4e-3},
+         "solver": {"Ccfl": 0.9, "cycles": 3, "jump": 100, "convergence_tolerance": 1.0},
+         "network": [v]}
+    p = tmp_path / "proj" / "x.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return p
+
+
 def _openbf_unsupported(tmp_path):
     (tmp_path / "proj").mkdir()
     (tmp_path / "proj" / "x_inlet.dat").write_text("0 1e-6\n0.5 3e-6\n1.0 1e-6\n")
@@ -90,6 +103,7 @@ CASES = {
     "bad inflow table": (_bad_table, ["q.csv", "not strictly increasing at row 3"]),
     "openBF unsupported key": (_openbf_unsupported, ["inlet_impedance_matching",
                                                      "not supported"]),
+    "openBF vessel of 1e20 m": (lambda p: _openbf(p, L=1e20), ["network[a].L", "cells need about"]),
     "not YAML": (lambda p: _text(p, b"name: [unclosed\n"), ["not valid YAML"]),
     "not a mapping": (lambda p: _text(p, b"- 1\n- 2\n"), ["a YAML mapping"]),
 }

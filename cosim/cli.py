@@ -107,9 +107,8 @@ def _run(args, interrupts: Interrupts) -> int:
         partial = getattr(err, "partial", None)
         if partial is not None:
             with interrupts.deferred(raise_pending=False):
-                write_result(partial, folder, plots=False,
-                             extra_summary={**extra, "exit_code": 1})
-            partial.series.close()
+                _written(write_result, partial, folder, plots=False,
+                         extra_summary={**extra, "exit_code": 1})
             print(f"cosim: the samples recorded until the failure are in {folder.given}/",
                   file=sys.stderr)
         else:
@@ -120,9 +119,9 @@ def _run(args, interrupts: Interrupts) -> int:
         return stopped_before_start("interrupted", err, err.exit_code)
     code = interrupts.exit_code if result.status == "interrupted" else EXIT[result.status]
     with interrupts.deferred(raise_pending=False):
-        written = write_result(result, folder, plots=scen.plots and result.status != "interrupted",
-                               extra_summary={**extra, "exit_code": code})
-    result.series.close()
+        written = _written(write_result, result, folder,
+                           plots=scen.plots and result.status != "interrupted",
+                           extra_summary={**extra, "exit_code": code})
     if result.status == "interrupted":
         print(f"cosim: {result.stop.reason}; the samples so far are in {folder.given}/ "
               f"(exit {code})", file=sys.stderr)
@@ -133,6 +132,18 @@ def _run(args, interrupts: Interrupts) -> int:
         print(f"cosim: {result.stop.reason}: the last cycle is not periodic to the requested "
               "tolerance (exit 3)", file=sys.stderr)
     return code
+
+
+def _written(writer, result, folder, **kw):
+    """The files written, or an InputError naming the folder (a full disk, a folder removed
+    during the run)."""
+    try:
+        return writer(result, folder, **kw)
+    except OSError as err:
+        raise InputError(f"cannot write the results: {err.strerror or err}", source=folder.given,
+                         key="--out", allowed="a writable folder with free space") from None
+    finally:
+        result.series.close()
 
 
 def _prepare(args, folder, say, extra: dict):

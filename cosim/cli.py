@@ -151,7 +151,7 @@ def _prepare(args, folder, say, extra: dict):
     warnings, the first compile, the memory and cost limits."""
     from cosim import _jit
     from cosim import scenario as sc
-    from cosim.limits import check_cost, estimate
+    from cosim import limits as lim
     from cosim.results import run_file_names
 
     scen = sc.load(args.scenario, limits=not args.no_limits)
@@ -164,6 +164,21 @@ def _prepare(args, folder, say, extra: dict):
     net = scen.network
     say(f"{scen.name}: {len(net.vessels)} vessel(s), {len(net.junctions)} junction(s), "
         f"{sum(v.n_cells for v in net.vessels)} cells")
+    limits = not args.no_limits and getattr(scen, "limits", True)
+    if hasattr(scen, "size_keys"):
+        time_key, cell_keys = scen.size_keys()
+    else:   # openBF files
+        time_key = "solver.cycles"
+        cell_keys = [f"network[{v.name}].L" for v in scen.vessels]
+    biggest = max(range(len(scen.vessels)), key=lambda i: scen.vessels[i].n_cells)
+    keys = {"limits": limits, "source": str(scen.path), "time_key": time_key,
+            "cell_key": cell_keys[biggest]}
+    # a run far too large is refused before its solver is built (seconds for a large grid)
+    early = lim.rest_estimate(scen.vessels, scen.blood.rho, scen.stop, scen.sample_interval,
+                          len(scen.probes()))
+    if early["cell_steps"] > 1.2 * lim.MAX_CELL_STEPS:
+        extra["estimate"] = early
+        lim.check_cost(early, **keys)
     if not _jit.cache_is_warm():
         say(f"cosim: {_jit.COMPILE_NOTE}")
         with _heartbeat(say, "compiling", every=10.0):
@@ -175,17 +190,9 @@ def _prepare(args, folder, say, extra: dict):
         probes = scen.probes()
     for note in scen.notes:
         say(f"note: {note}")
-    est = estimate(solver, scen.stop, scen.sample_interval, len(probes))
+    est = lim.estimate(solver, scen.stop, scen.sample_interval, len(probes))
     extra["estimate"] = est
-    limits = not args.no_limits and getattr(scen, "limits", True)
-    if hasattr(scen, "size_keys"):
-        time_key, cell_keys = scen.size_keys()
-    else:   # openBF files
-        time_key = "solver.cycles"
-        cell_keys = [f"network[{v.name}].L" for v in scen.vessels]
-    biggest = max(range(len(scen.vessels)), key=lambda i: scen.vessels[i].n_cells)
-    check_cost(est, limits=limits, source=str(scen.path), time_key=time_key,
-               cell_key=cell_keys[biggest])
+    lim.check_cost(est, **keys)
     say(f"order {solver.order}, dt = {solver.dt:.3g} s: about {est['steps']:.3g} steps to "
         f"t = {est['t_end_s']:.4g} s (at most)")
     return scen, solver, probes

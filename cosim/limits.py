@@ -81,15 +81,33 @@ def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source
 
 def estimate(solver, stop, sample_interval: float, n_probes: int) -> dict:
     """A run's size before it starts: cells, steps, cost (cells x steps), samples, disk."""
-    cells = int(solver.off[-1])
+    return _estimate(int(solver.off[-1]), solver.dt, stop, sample_interval, n_probes)
+
+
+def rest_estimate(vessels, rho: float, stop, sample_interval: float, n_probes: int) -> dict:
+    """The same from the vessels alone, before a solver is built: the step is the CFL step
+    ``0.9 dx / (sqrt(2) c0)`` at rest (``c0^2 = beta sqrt(A0) / (2 rho)`` in an artery,
+    ``11.5 K / rho`` in a vein). A loaded state has faster waves, so this cost is lower than the
+    run's (by some per cent) and a run refused on it would be refused later too."""
+    import numpy as np
+    rate = 0.0
+    for v in vessels:
+        k, a0 = np.asarray(v.law.k, dtype=float), np.asarray(v.law.A0, dtype=float)
+        c2 = k * np.sqrt(a0) / (2 * rho) if v.law.code == 0 else 11.5 * k / rho
+        rate = max(rate, float(np.sqrt(2 * c2.max())) / v.dx)
+    dt = 0.9 / rate if rate > 0 else math.inf
+    return _estimate(sum(v.n_cells for v in vessels), dt, stop, sample_interval, n_probes)
+
+
+def _estimate(cells: int, dt: float, stop, sample_interval: float, n_probes: int) -> dict:
     t_end = getattr(stop, "t_end", None)
     if t_end is None and hasattr(stop, "cycles"):
         t_end = stop.cycles * stop.period
     if t_end is None and hasattr(stop, "max_cycles"):
         t_end = stop.max_cycles * stop.period
-    steps = t_end / solver.dt if t_end is not None else math.nan
+    steps = t_end / dt if t_end is not None else math.nan
     samples = t_end / sample_interval + 1 if t_end is not None else math.nan
-    return {"cells": cells, "dt_s": solver.dt, "t_end_s": t_end, "steps": steps,
+    return {"cells": cells, "dt_s": dt, "t_end_s": t_end, "steps": steps,
             "cell_steps": cells * steps, "seconds": cells * steps / TYPICAL_SPEED,
             "samples": samples,
             "history_bytes": samples * 8 * (1 + 4 * n_probes)}

@@ -235,3 +235,24 @@ def test_a_run_streams_its_history_to_the_output_folder(tmp_path):
     res.series.close()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".cosim-tmp")]
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["samples"] == 801
+
+
+@pytest.mark.parametrize("name", ["single_artery_cca.yaml", "paper_brachial_bifurcation.yaml",
+                                  "openbf/boileau2015/adan56/adan56.yaml"])
+def test_the_early_estimate_is_a_close_lower_bound(name):
+    """The cost estimated from the vessels at rest (before the solver is built) is 0.86-0.98
+    of the one from the solver's initial state on the shipped scenarios; refusing on it only
+    above 1.2 x the limit never refuses a run that the later check would let through."""
+    scen = scenario.load(scenario.Path(__file__).resolve().parents[2] / "scenarios" / name)
+    n = len(scen.probes())
+    early = limits.rest_estimate(scen.vessels, scen.blood.rho, scen.stop,
+                                 scen.sample_interval, n)
+    late = limits.estimate(scen.solver(), scen.stop, scen.sample_interval, n)
+    assert 0.7 < early["cell_steps"] / late["cell_steps"] < 1.0
+
+
+def test_a_grid_far_too_fine_is_refused_before_its_solver_is_built(tmp_path, cli):
+    code, err = cli("run", _yaml(tmp_path, tiny(**{"vessels.dx": "1e-6 m"})), "--out",
+                    tmp_path / "o")
+    assert code == 2 and "the run is too large" in err and "dt = " in err
+    assert "order 2, dt" not in err               # the solver's line: never reached

@@ -7,6 +7,8 @@
 * **Cost**: ``cells x steps``, with the steps ``t_end / dt`` of the initial time step (the most
   cycles a periodic-state run may take). A run above ``MAX_CELL_STEPS`` stops before its first
   step, unless the limits are lifted (``--no-limits`` or the scenario's ``run.no_limits: true``).
+  The cost is first estimated from the vessels at rest (:func:`rest_estimate`), so that a run
+  far too large stops before its solver is built, then from the solver's initial step.
 * **Plausibility**: a length, radius, wall thickness, stiffness or cardiac period more than ten
   times outside its physiological range is reported as a warning naming the key and the likely
   unit slip ("length 126 m: did you mean 126 mm?"); the run goes on.

@@ -7,6 +7,8 @@
 * **Cost**: ``cells x steps``, with the steps ``t_end / dt`` of the initial time step (the most
   cycles a periodic-state run may take). A run above ``MAX_CELL_STEPS`` stops before its first
   step, unless the limits are lifted (``--no-limits`` or the scenario's ``run.no_limits: true``).
+  The cost is first estimated from the vessels at rest (:func:`rest_estimate`), so that a run
+  far too large stops before its solver is built, then from the solver's initial step.
 * **Plausibility**: a length, radius, wall thickness, stiffness or cardiac period more than ten
   times outside its physiological range is reported as a warning naming the key and the likely
   unit slip ("length 126 m: did you mean 126 mm?"); the run goes on.
@@ -54,9 +56,11 @@ def _duration(seconds: float) -> str:
     return f"{seconds:.3g} s"
 
 
-def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source: str):
+def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source: str,
+                blame: str = "dx"):
     """``vessels``: (key of the vessel, length [m], dx [m]). Raises InputError before any grid
-    is allocated if the cells need more memory than allowed (see the module doc)."""
+    is allocated if the cells need more memory than allowed (see the module doc), naming the
+    key ``<vessel key>.<blame>`` of the vessel with the most cells."""
     counts = [(key, length / dx, length, dx) for key, length, dx in vessels
               if length > 0 and dx > 0]    # other values are the vessel's own errors
     if not counts:
@@ -72,22 +76,40 @@ def check_cells(vessels: list[tuple[str, float, float]], *, limits: bool, source
             + (f"this machine has ({_bytes(have)})" if over_machine
                else f"the limit of {_bytes(MAX_MEMORY)}"))
     raise InputError(what + f"; the most cells, {n:.3g}, come from length {length:.4g} m / dx "
-                     f"{dx:.4g} m", source=source, key=f"{key}.dx",
+                     f"{dx:.4g} m", source=source, key=f"{key}.{blame}",
                      allowed="a larger dx or a shorter length" + (
                          "" if over_machine else f"; to run it anyway: {LIFT}"))
 
 
 def estimate(solver, stop, sample_interval: float, n_probes: int) -> dict:
     """A run's size before it starts: cells, steps, cost (cells x steps), samples, disk."""
-    cells = int(solver.off[-1])
+    return _estimate(int(solver.off[-1]), solver.dt, stop, sample_interval, n_probes)
+
+
+def rest_estimate(vessels, rho: float, stop, sample_interval: float, n_probes: int) -> dict:
+    """The same from the vessels alone, before a solver is built: the step is the CFL step
+    ``0.9 dx / (sqrt(2) c0)`` at rest (``c0^2 = beta sqrt(A0) / (2 rho)`` in an artery,
+    ``11.5 K / rho`` in a vein). A loaded state has faster waves, so this cost is lower than the
+    run's (by some per cent) and a run refused on it would be refused later too."""
+    import numpy as np
+    rate = 0.0
+    for v in vessels:
+        k, a0 = np.asarray(v.law.k, dtype=float), np.asarray(v.law.A0, dtype=float)
+        c2 = k * np.sqrt(a0) / (2 * rho) if v.law.code == 0 else 11.5 * k / rho
+        rate = max(rate, float(np.sqrt(2 * c2.max())) / v.dx)
+    dt = 0.9 / rate if rate > 0 else math.inf
+    return _estimate(sum(v.n_cells for v in vessels), dt, stop, sample_interval, n_probes)
+
+
+def _estimate(cells: int, dt: float, stop, sample_interval: float, n_probes: int) -> dict:
     t_end = getattr(stop, "t_end", None)
     if t_end is None and hasattr(stop, "cycles"):
         t_end = stop.cycles * stop.period
     if t_end is None and hasattr(stop, "max_cycles"):
         t_end = stop.max_cycles * stop.period
-    steps = t_end / solver.dt if t_end is not None else math.nan
+    steps = t_end / dt if t_end is not None else math.nan
     samples = t_end / sample_interval + 1 if t_end is not None else math.nan
-    return {"cells": cells, "dt_s": solver.dt, "t_end_s": t_end, "steps": steps,
+    return {"cells": cells, "dt_s": dt, "t_end_s": t_end, "steps": steps,
             "cell_steps": cells * steps, "seconds": cells * steps / TYPICAL_SPEED,
             "samples": samples,
             "history_bytes": samples * 8 * (1 + 4 * n_probes)}

@@ -34,6 +34,19 @@ def _latin1(tmp_path):
                                           sort_keys=False).encode("latin-1"))
 
 
+def _openbf(tmp_path, **vessel):
+    (tmp_path / "proj").mkdir()
+    (tmp_path / "proj" / "x_inlet.dat").write_text("0 1e-6\n0.5 3e-6\n1.0 1e-6\n")
+    v = {"label": "a", "sn": 1, "tn": 2, "L": 0.05, "E": 4e5, "R0": 0.003, "R1": 1e8,
+         "R2": 1e9, "Cc": 1e-10, **vessel}
+    d = {"project_name": "x", "blood": {"rho": 1060.0, "mu": 4e-3},
+         "solver": {"Ccfl": 0.9, "cycles": 3, "jump": 100, "convergence_tolerance": 1.0},
+         "network": [v]}
+    p = tmp_path / "proj" / "x.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return p
+
+
 def _openbf_unsupported(tmp_path):
     (tmp_path / "proj").mkdir()
     (tmp_path / "proj" / "x_inlet.dat").write_text("0 1e-6\n0.5 3e-6\n1.0 1e-6\n")
@@ -90,6 +103,7 @@ CASES = {
     "bad inflow table": (_bad_table, ["q.csv", "not strictly increasing at row 3"]),
     "openBF unsupported key": (_openbf_unsupported, ["inlet_impedance_matching",
                                                      "not supported"]),
+    "openBF vessel of 1e20 m": (lambda p: _openbf(p, L=1e20), ["network[a].L", "cells need about"]),
     "not YAML": (lambda p: _text(p, b"name: [unclosed\n"), ["not valid YAML"]),
     "not a mapping": (lambda p: _text(p, b"- 1\n- 2\n"), ["a YAML mapping"]),
 }
@@ -221,3 +235,24 @@ def test_a_run_streams_its_history_to_the_output_folder(tmp_path):
     res.series.close()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".cosim-tmp")]
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["samples"] == 801
+
+
+@pytest.mark.parametrize("name", ["single_artery_cca.yaml", "paper_brachial_bifurcation.yaml",
+                                  "openbf/boileau2015/adan56/adan56.yaml"])
+def test_the_early_estimate_is_a_close_lower_bound(name):
+    """The cost estimated from the vessels at rest (before the solver is built) is 0.86-0.98
+    of the one from the solver's initial state on the shipped scenarios; refusing on it only
+    above 1.2 x the limit never refuses a run that the later check would let through."""
+    scen = scenario.load(scenario.Path(__file__).resolve().parents[2] / "scenarios" / name)
+    n = len(scen.probes())
+    early = limits.rest_estimate(scen.vessels, scen.blood.rho, scen.stop,
+                                 scen.sample_interval, n)
+    late = limits.estimate(scen.solver(), scen.stop, scen.sample_interval, n)
+    assert 0.7 < early["cell_steps"] / late["cell_steps"] < 1.0
+
+
+def test_a_grid_far_too_fine_is_refused_before_its_solver_is_built(tmp_path, cli):
+    code, err = cli("run", _yaml(tmp_path, tiny(**{"vessels.dx": "1e-6 m"})), "--out",
+                    tmp_path / "o")
+    assert code == 2 and "the run is too large" in err and "dt = " in err
+    assert "order 2, dt" not in err               # the solver's line: never reached

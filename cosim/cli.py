@@ -75,6 +75,11 @@ def _run(args, interrupts: Interrupts) -> int:
                    "wall_time_s": time.perf_counter() - wall0, "versions": _versions(), **extra}
         if getattr(err, "key", None) == "--out":     # the folder itself was refused
             return code
+        if status == "input_error" and folder.earlier_results:
+            # a typo in the scenario must not cost the results of the last good run
+            print(f"cosim: the results of the earlier run in {folder.given} are kept "
+                  "(no summary.json for this refused run)", file=sys.stderr)
+            return code
         try:
             with interrupts.deferred(raise_pending=False):
                 write_summary_only(folder, summary)

@@ -125,6 +125,11 @@ class OutputFolder:
         """A fresh temporary path in the folder for the file ``name`` (same suffix)."""
         return self.path / f"{TMP_PREFIX}{secrets.token_hex(4)}-{name}"
 
+    @property
+    def earlier_results(self) -> list[str]:
+        """Files of an earlier run of cosim's that are still here as it wrote them."""
+        return sorted(n for n in self._own if n != MANIFEST)
+
     def commit(self, files: dict[str, Path]) -> list[Path]:
         """Move the written temporary files into place under their names (``summary.json``
         last), remove the earlier run's files that this run does not replace, and record the

@@ -5,7 +5,7 @@ import stat
 
 import pytest
 
-from cli_helpers import TINY, summary, tree, write_scenario
+from cli_helpers import TINY, summary, tiny, tree, write_scenario
 from cosim.output_folder import MANIFEST, TMP_PREFIX
 
 USER_FILES = {"thesis.txt": "chapter 1", "sub/data.csv": "1,2\n", "old_run.csv": "t,P\n0,1\n"}
@@ -176,3 +176,17 @@ def test_parent_relative_out_from_inside_the_folder(tmp_path, cli, monkeypatch):
     assert cli("run", sc, "--out", "../thatfolder", "--force", "--quiet")[0] == 0
     _unchanged(here)
     assert summary(here)["status"] == "ok"
+
+
+def test_a_refused_scenario_keeps_the_results_of_the_earlier_run(tmp_path, cli):
+    """A typo in the next scenario (exit 2) must not cost the last good run's results: they
+    stay as they were, and the message says so."""
+    out = tmp_path / "out"
+    good = write_scenario(tmp_path / "a", tiny())
+    assert cli("run", good, "--out", out)[0] == 0
+    before = tree(out)
+    bad = write_scenario(tmp_path / "b", tiny(**{"vessels.dx": "-1 mm"}))
+    code, err = cli("run", bad, "--out", out)
+    assert code == 2 and "results of the earlier run" in err
+    assert tree(out) == before
+    assert summary(out)["status"] == "ok"

@@ -2,13 +2,13 @@
 
     cosim run SCENARIO --out DIR      run a scenario file, write waveforms, summary and plots
     cosim build-fmus [--out DIR]      build the 0-D organ-model FMUs from modelica/
-    cosim compare SCENARIO... --out DIR --show Q...  scenarios side by side (table, figure)
+    cosim compare SCENARIO... --out DIR --show QUANTITY...   scenarios side by side
     cosim benchmark [--quick]         print speed figures, one per line: 'name: value unit'
 
 User errors (bad input) and numerical failures print one message, no traceback.
 
 exit status of `cosim run` (each with DIR/summary.json, whose "status" says the same, unless
-DIR itself is refused):
+DIR itself is refused or a refused scenario would replace an earlier run's results):
   0    done (status "ok")
   1    numerical failure ("failed"; the samples until the failure are kept)
   2    input error ("input_error": scenario, option or output folder)

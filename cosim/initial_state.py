@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from cosim.boundary_conditions import Constant
+from cosim.errors import InputError
 from cosim.numerics import codes
 from cosim.physics.tube_laws import VEIN, VEIN_EPS
 from cosim.solver import NetworkSolver
@@ -114,7 +115,10 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
             b[node] += p_ref / R
         elif kind == codes.END_PERIODIC:
             return False
-        # closed ends and zero velocities add nothing
+        else:
+            raise InputError(f"the warm start does not know the end condition "
+                             f"{cond.describe()} (kind {kind})", key="initial_state",
+                             value="mean_flow", allowed="rest, or a known end condition")
     for node, p in fixed.items():
         G[node, :] = 0.0
         G[node, node] = 1.0

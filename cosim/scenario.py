@@ -9,9 +9,10 @@ solver, the probes and the stop rule.
 from __future__ import annotations
 
 import difflib
+from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Annotated, Any, Callable, Literal, Optional, Union
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
@@ -175,8 +176,46 @@ class ComponentEnd(_EndBase):
     pressure: Optional[str] = None
 
 
-EndSpec = Annotated[Union[FlowEnd, PressureEnd, AreaEnd, VelocityEnd, ClosedEnd, NonReflectingEnd,
-                          ResistanceEnd, RCREnd, ComponentEnd], Field(discriminator="type")]
+@dataclass(frozen=True)
+class EndKind:
+    """One kind of vessel-end condition, in one place: its scenario keys (``spec``, whose
+    ``type`` literal is its name), what it prescribes, and how it becomes an
+    :class:`~cosim.boundary_conditions.EndCondition` (whose ``kind`` is the kernel code).
+    The scenario union, the error messages and the documentation check derive from
+    :data:`END_KINDS`."""
+
+    spec: type
+    meaning: str
+    build: Callable  # (scenario, spec, key) -> EndCondition
+
+    @property
+    def name(self) -> str:
+        return self.spec.model_fields["type"].annotation.__args__[0]
+
+
+def _prescribed(cls, field: str, unit: str):
+    def build(scen, e, key):
+        return cls(scen._waveform(getattr(e, field), unit, f"{key}.{field}"))
+    return build
+
+
+END_KINDS = (
+    EndKind(FlowEnd, "prescribed Q(t)", _prescribed(bc.Flow, "flow", "m^3/s")),
+    EndKind(PressureEnd, "prescribed p(t)", _prescribed(bc.Pressure, "pressure", "Pa")),
+    EndKind(AreaEnd, "prescribed A(t)", _prescribed(bc.Area, "area", "m^2")),
+    EndKind(VelocityEnd, "prescribed u(t)", _prescribed(bc.Velocity, "velocity", "m/s")),
+    EndKind(ClosedEnd, "u = 0", lambda scen, e, key: bc.Closed()),
+    EndKind(NonReflectingEnd, "absorbing end", lambda scen, e, key: bc.NonReflecting()),
+    EndKind(ResistanceEnd, "p = P_out + R Q",
+            lambda scen, e, key: bc.Resistance(e.R, e.P_out)),
+    EndKind(RCREnd, "three-element Windkessel",
+            lambda scen, e, key: bc.RCR(e.R_p, e.R_d, e.C, e.P_out, e.P_C0)),
+    EndKind(ComponentEnd, "joined to a 0-D component (FMU)",
+            lambda scen, e, key: scen._port(e, key)),
+)
+END_KIND_BY_NAME = {k.name: k for k in END_KINDS}
+
+EndSpec = Annotated[Union[tuple(k.spec for k in END_KINDS)], Field(discriminator="type")]
 
 
 class LinkSpec(Strict):
@@ -246,8 +285,6 @@ class ScenarioSpec(Strict):
     output: OutputSpec = OutputSpec()
 
 
-_TYPES = {"flow": ("flow", bc.Flow, "m^3/s"), "pressure": ("pressure", bc.Pressure, "Pa"),
-          "area": ("area", bc.Area, "m^2"), "velocity": ("velocity", bc.Velocity, "m/s")}
 
 
 class Scenario:
@@ -485,21 +522,12 @@ class Scenario:
             name=f"gaussian({key})")
 
     def _end(self, e, key: str) -> bc.EndCondition:
-        if e.type == "component":
-            return self._port(e, key)
-        if e.type in _TYPES:
-            field, cls, unit = _TYPES[e.type]
-            return cls(self._waveform(getattr(e, field), unit, f"{key}.{field}"))
         try:
-            if e.type == "closed":
-                return bc.Closed()
-            if e.type == "nonreflecting":
-                return bc.NonReflecting()
-            if e.type == "resistance":
-                return bc.Resistance(e.R, e.P_out)
-            return bc.RCR(e.R_p, e.R_d, e.C, e.P_out, e.P_C0)
+            return END_KIND_BY_NAME[e.type].build(self, e, key)
         except InputError as err:
-            raise self._err(str(err), f"{key}.{err.key}") from None
+            if err.source:
+                raise
+            raise self._err(str(err), f"{key}.{err.key}" if err.key else key) from None
 
     def _port(self, e: "ComponentEnd", key: str):
         from cosim.components import Port
@@ -711,9 +739,7 @@ def _allowed_keys(loc, data) -> list[str]:
     return list(getattr(model, "model_fields", {}).keys())
 
 
-_END_BY_TYPE = {c.model_fields["type"].annotation.__args__[0]: c
-                for c in (FlowEnd, PressureEnd, AreaEnd, VelocityEnd, ClosedEnd, NonReflectingEnd,
-                          ResistanceEnd, RCREnd, ComponentEnd)}
+_END_BY_TYPE = {k.name: k.spec for k in END_KINDS}
 
 
 def _model_of(ann, node):

@@ -58,7 +58,8 @@ def terminal_pressure(kind, par, st, q, tau, value):
         return par[PAR_POUT] + par[PAR_R] * q, par[PAR_R]
     if kind == END_PORT_P:
         return par[PAR_A] + par[PAR_SLOPE] * (q - par[PAR_REF]), par[PAR_SLOPE]
-    # RCR
+    if kind != END_RCR:
+        return math.nan, math.nan       # not a pressure-type end: Newton reports a failure
     rp = par[PAR_R]
     rd = par[PAR_RD]
     pout = par[PAR_POUT]

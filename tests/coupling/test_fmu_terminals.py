@@ -72,3 +72,27 @@ def test_fmu_instances_are_reset_and_reused_between_runs_of_a_scenario():
     assert s2.components[0].fmu.instance is inst
     np.testing.assert_array_equal(r1.series.values("P"), r2.series.values("P"))
     assert r1.stop is not r2.stop
+
+
+def test_every_end_condition_kind_is_documented_and_known_to_the_warm_start():
+    """The end-condition registry (cosim.scenario.END_KINDS) is the one list: every kind is
+    in the format reference, and an unknown kernel code is an error, not a closed end."""
+    from cosim.boundary_conditions import EndCondition, Flow
+    from cosim.errors import InputError
+    from cosim.initial_state import apply_mean_flow_state
+    from cosim.scenario import END_KINDS
+    from cosim.solver import VesselSolver
+    from coupling_helpers import BLOOD, carotid
+    doc = (REPO / "docs" / "scenario-format.md").read_text()
+    for k in END_KINDS:
+        assert f"| `{k.name}` |" in doc, k.name
+
+    class Unknown(EndCondition):
+        kind = 99
+    s = VesselSolver(carotid(), BLOOD, Flow(1e-6), Unknown())
+    with pytest.raises(InputError, match="warm start does not know"):
+        apply_mean_flow_state(s)
+    from cosim.errors import NumericalError
+    with pytest.raises(NumericalError, match="Newton"):
+        s.advance(1)
+    assert np.isfinite(s.A).all()                 # the state is the last good one

@@ -13,7 +13,9 @@ with a smaller step. A fixed ``dt`` is checked at every step; a violation raises
 :class:`~cosim.errors.NumericalError` naming the vessel, the time and the admissible ``dt``.
 The limit is 1 for both schemes (paper, `ch:FEM_1D_vessel`). The second-order scheme is proven to
 keep areas positive only up to 1/2 (Audusse et al. 2004); with an automatic step, a chunk that
-loses positivity is redone once at Courant 0.45, which then stays the target.
+loses positivity is redone once at Courant 0.45, which then stays the target. These rules are
+:class:`cosim.step_policy.StepPolicy`; the packed layout is :mod:`cosim.packing`; this class
+holds the state and steps it (0-D components included, :mod:`cosim.master`).
 """
 
 from __future__ import annotations
@@ -34,10 +36,9 @@ from cosim.numerics.ports import MODE_IMPLICIT, MODE_LAGGED, empty_ports
 from cosim.numerics.stepper import advance, periodic_ends, sample_probes, vessel_ends
 from cosim.physics.blood import Blood
 from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral
+from cosim.step_policy import CFL_LIMIT, POSITIVE_CFL, StepPolicy  # noqa: F401 (re-exported)
 from cosim.vessel import Vessel
 
-CFL_LIMIT = {1: 1.0, 2: 1.0}
-POSITIVE_CFL = {1: 1.0, 2: 0.45}   # Courant numbers that keep areas positive (see advance_chunk)
 LIMITERS = {"minmod": codes.LIMITER_MINMOD, "mc": codes.LIMITER_MC}
 INTERFACES = {"implicit": MODE_IMPLICIT, "lagged": MODE_LAGGED}
 _SIDE_NAMES = ("start (x = 0)", "end (x = L)")
@@ -85,11 +86,8 @@ class NetworkSolver:
         self.interface = interface
         self.network, self.blood = network, blood
         self.order, self.limiter = order, limiter
-        self.cfl_limit = CFL_LIMIT[order]
-        self.cfl = 0.9 * self.cfl_limit if cfl is None else float(cfl)
-        if not (0 < self.cfl <= self.cfl_limit):
-            raise InputError("CFL number out of range", key="cfl", value=cfl,
-                             allowed=f"0 < cfl <= {self.cfl_limit} for order {order}")
+        self.policy = StepPolicy(order, cfl, dt)
+        self.cfl_limit = self.policy.cfl_limit
         vessels = network.vessels
         nv = len(vessels)
         self.names = [v.name for v in vessels]
@@ -137,11 +135,8 @@ class NetworkSolver:
         self.dt_changes = 0
         self.t_start = 0.0
         self.n = 0
-        self.fixed_dt = dt is not None
+        self.fixed_dt = self.policy.fixed
         if self.fixed_dt:
-            if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-                raise InputError("time step must be positive", key="dt", value=dt,
-                                 allowed="> 0 [s]")
             self.dt = float(dt)
             self._check_fixed_dt()
         else:
@@ -177,6 +172,11 @@ class NetworkSolver:
         return slice(int(self.off[i]), int(self.off[i + 1]))
 
     # -- time ------------------------------------------------------------------------------
+    @property
+    def cfl(self) -> float:
+        """The target Courant number of an automatic step (:mod:`cosim.step_policy`)."""
+        return self.policy.cfl
+
     @property
     def t(self) -> float:
         """Current time [s] = t_start + n dt."""
@@ -355,30 +355,13 @@ class NetworkSolver:
                     if done < m and between is not None and between():
                         return False
                 return True
-            except _CflViolation as err:
-                if self.fixed_dt:
-                    raise NumericalError(err.what, vessel=err.vessel, time=err.time,
-                                         hint=err.hint) from None
-                self.restore(snap)
-                span = m * self.dt
-                unit = span if plan is None else sample_interval
-                k = math.ceil(unit / (self.cfl * err.admissible / self.cfl_limit))
-                self.set_dt(unit / k)
-                m = int(round(span / self.dt))
             except NumericalError as err:
-                # The second-order scheme keeps areas positive for Courant numbers <= 1/2
-                # (Audusse et al. 2004); above that it is stable but not positivity-preserving.
-                # With an automatic step, a lost positivity is retried once at Courant 0.45.
-                if (self.fixed_dt or not getattr(err, "positivity", False) or self.order != 2
-                        or self.cfl <= POSITIVE_CFL[2]):
-                    raise
-                self.restore(snap)
                 span = m * self.dt
                 unit = span if plan is None else sample_interval
-                self.cfl = POSITIVE_CFL[2]
-                k = max(math.ceil(unit * self.wave_rates().max() / self.cfl),
-                        2 * round(unit / self.dt))
-                self.set_dt(unit / k)
+                rate = self.wave_rates().max() if getattr(err, "positivity", False) else 0.0
+                dt = self.policy.redo_step(err, self.dt, unit, rate)   # or raises
+                self.restore(snap)
+                self.set_dt(dt)
                 m = int(round(span / self.dt))
 
     # -- observation -----------------------------------------------------------------------

@@ -103,6 +103,7 @@ def _run(args, interrupts: Interrupts) -> int:
         return stopped_before_start("interrupted", err, err.exit_code)
     from cosim.results import write_result
     from cosim.run import run
+    t_prepared = time.perf_counter()
     try:
         with interrupts.deferred(), _located(scen):
             result = run(solver, probes=probes, stop=scen.stop,
@@ -123,6 +124,9 @@ def _run(args, interrupts: Interrupts) -> int:
     except Interrupted as err:      # arrived between the preparation and the first chunk
         print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
         return stopped_before_start("interrupted", err, err.exit_code)
+    phases = {"prepare": t_prepared - wall0, **result.extra.get("phases_wall_s", {}),
+              "run": result.wall_time}
+    extra["phases_wall_s"] = phases
     code = interrupts.exit_code if result.status == "interrupted" else EXIT[result.status]
     with interrupts.deferred(raise_pending=False):
         written = _written(write_result, result, folder,

@@ -159,7 +159,9 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     cseries = None
     if solver.components:
         from cosim.master import ComponentSeries, sample_components_now
+        t0 = time.perf_counter()
         solver.start_components()
+        result.extra["phases_wall_s"] = {"start_components": time.perf_counter() - t0}
         cseries = ComponentSeries(solver.component_variables)
         result.components = cseries
 

@@ -78,23 +78,25 @@ class LumpedModel:
         """Last component of the class name (the FMU's model identifier)."""
         return self.class_name.rsplit(".", 1)[-1]
 
-    def functions(self) -> dict[str, ca.Function]:
+    def functions(self, prefix: str = "cm_") -> dict[str, ca.Function]:
         """CasADi functions of the model, with dense outputs (as compiled into the FMU).
 
         ``cm_ode(x,u,p) -> dx``, ``cm_out(x,u,p) -> y``, ``cm_x0(p) -> x0``,
-        ``cm_chk(p) -> c`` and ``cm_jac(x,u,p) -> (df/dp, df/du, df/dx, dg/dp, dg/du, dg/dx)``.
+        ``cm_chk(p) -> c`` and ``cm_jac(x,u,p) -> (df/dp, df/du, df/dx, dg/dp, dg/du, dg/dx)``
+        (the keys; the functions are named ``prefix + "ode"`` and so on).
         """
         x, u, p = self.x, self.u, self.p
         f, g = self.ode, self.out
         jac = [ca.densify(ca.jacobian(e, v)) for e in (f, g) for v in (p, u, x)]
+        n = {k: prefix + k for k in ("ode", "out", "jac", "x0", "chk")}
         return {
-            "cm_ode": ca.Function("cm_ode", [x, u, p], [ca.densify(f)], ["x", "u", "p"], ["dx"]),
-            "cm_out": ca.Function("cm_out", [x, u, p], [ca.densify(g)], ["x", "u", "p"], ["y"]),
+            "cm_ode": ca.Function(n["ode"], [x, u, p], [ca.densify(f)], ["x", "u", "p"], ["dx"]),
+            "cm_out": ca.Function(n["out"], [x, u, p], [ca.densify(g)], ["x", "u", "p"], ["y"]),
             "cm_jac": ca.Function(
-                "cm_jac", [x, u, p], jac, ["x", "u", "p"],
+                n["jac"], [x, u, p], jac, ["x", "u", "p"],
                 ["dfdp", "dfdu", "dfdx", "dgdp", "dgdu", "dgdx"]),
-            "cm_x0": ca.Function("cm_x0", [p], [ca.densify(self.x0)], ["p"], ["x0"]),
-            "cm_chk": ca.Function("cm_chk", [p], [ca.densify(self.checks)], ["p"], ["c"]),
+            "cm_x0": ca.Function(n["x0"], [p], [ca.densify(self.x0)], ["p"], ["x0"]),
+            "cm_chk": ca.Function(n["chk"], [p], [ca.densify(self.checks)], ["p"], ["c"]),
         }
 
     def default_parameters(self) -> np.ndarray:

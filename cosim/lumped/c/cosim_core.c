@@ -1,13 +1,24 @@
 /*
  * cosim_core.c -- model-independent part of the cosim FMUs. See cosim_core.h.
+ *
+ * Every entry point validates its arguments completely before it changes anything: a call
+ * that returns an error leaves the instance as it was.
  */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cosim_core.h"
 #include "cm_model.h"
+
+/* The address of this object identifies this FMU's code: an instance or a state made by
+ * another FMU (another shared library, or another model linked into the same program)
+ * carries another address and is refused. */
+static const char model_tag[] = CM_GUID;
+
+typedef char cm_assert_double_is_8_bytes[sizeof(double) == 8 ? 1 : -1];
 
 void cm_logf(cm_instance* inst, int status, const char* category, const char* fmt, ...) {
   char buf[1024];
@@ -21,8 +32,33 @@ void cm_logf(cm_instance* inst, int status, const char* category, const char* fm
   inst->log(inst, status, category, buf);
 }
 
-int cm_check_instance(const cm_instance* inst) {
-  return inst != NULL && inst->magic == CM_MAGIC;
+/* what can be checked of a pointer without a registry: not NULL, not in the first page,
+ * aligned for the object */
+static int plausible_pointer(const void* p) {
+  uintptr_t a = (uintptr_t)p;
+  return a >= 4096u && a % sizeof(double) == 0;
+}
+
+cm_instance* cm_check_instance(void* p) {
+  cm_instance* inst = (cm_instance*)p;
+  if (!plausible_pointer(p)) return NULL;
+  if (inst->magic != CM_MAGIC || inst->self != inst || inst->model_tag != (const void*)model_tag)
+    return NULL;
+  return inst;
+}
+
+void cm_init_instance(cm_instance* inst, const char* name, int fmi_major, int is_cosim,
+                      int logging_on, cm_log_fn log, void* env) {
+  inst->magic = CM_MAGIC;
+  inst->self = inst;
+  inst->model_tag = model_tag;
+  strncpy(inst->name, name ? name : "cosim", sizeof inst->name - 1);
+  inst->fmi_major = fmi_major;
+  inst->is_cosim = is_cosim;
+  inst->logging_on = logging_on;
+  inst->log = log;
+  inst->env = env;
+  cm_defaults(inst);
 }
 
 static const char* mode_name(cm_mode m) {
@@ -62,6 +98,12 @@ static int all_finite(const double* a, int n) {
   return 1;
 }
 
+/* index in v of a value reference, or -1 if the FMU has no such variable (time, vr 0,
+ * is not in v) */
+static int value_index(unsigned int vr) {
+  return (vr >= 1u && vr <= (unsigned int)CM_NV) ? (int)(vr - 1u) : -1;
+}
+
 /* x0(p) into the state segment */
 static int eval_x0(cm_instance* inst) {
   inst->arg[0] = inst->v + CM_OFF_P;
@@ -77,8 +119,11 @@ static void set_xup_args(cm_instance* inst) {
 }
 
 /* Recompute outputs and derivatives from (x, u, p); before the end of initialization the
- * state follows its start expression x0(p) unless the importer has set it (ME). */
-int cm_update(cm_instance* inst) {
+ * state follows its start expression x0(p) unless the importer has set it (ME). A value
+ * that is not finite (e.g. an input so large that an output overflows) is an error: the
+ * instance stays dirty, so the next call evaluates again. */
+static int update(cm_instance* inst) {
+  int i;
   if (!inst->dirty) return CM_OK;
   if ((inst->mode == CM_MODE_INSTANTIATED || inst->mode == CM_MODE_INIT) && !inst->states_set) {
     if (eval_x0(inst) != CM_OK) {
@@ -93,6 +138,14 @@ int cm_update(cm_instance* inst) {
   inst->res[0] = inst->v + CM_OFF_DX;
   if (cm_ode(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
   inst->n_rhs++;
+  for (i = CM_OFF_X; i < CM_NV; i++) {
+    if (!isfinite(inst->v[i])) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "%s = %g is not finite at t = %.17g (an input or state out of range?)",
+              cm_names[i], inst->v[i], inst->time);
+      return CM_ERROR;
+    }
+  }
   inst->dirty = 0;
   return CM_OK;
 fail:
@@ -115,7 +168,22 @@ static int eval_jac(cm_instance* inst) {
   return CM_OK;
 }
 
-static int vr_index(unsigned int vr) { return (int)vr - 1; }
+/* a parameter value within its bounds, or an error message */
+static int check_parameter(cm_instance* inst, int i, double x, const char* fname) {
+  if (cm_has_min[i] && x < cm_min[i]) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "%s: parameter %s = %.17g is below its minimum %.17g (%s)", fname, cm_names[i], x,
+            cm_min[i], cm_descr[i]);
+    return CM_ERROR;
+  }
+  if (cm_has_max[i] && x > cm_max[i]) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "%s: parameter %s = %.17g is above its maximum %.17g (%s)", fname, cm_names[i], x,
+            cm_max[i], cm_descr[i]);
+    return CM_ERROR;
+  }
+  return CM_OK;
+}
 
 int cm_set_real(cm_instance* inst, const unsigned int* vr, size_t n, const double* value,
                 const char* fname) {
@@ -130,14 +198,14 @@ int cm_set_real(cm_instance* inst, const unsigned int* vr, size_t n, const doubl
   }
   /* validate everything first: a rejected call changes nothing */
   for (k = 0; k < n; k++) {
-    int i = vr_index(vr[k]);
+    int i = value_index(vr[k]);
     double x = value[k];
-    if (vr[k] == 0) {
+    if (vr[k] == 0 && inst->fmi_major == 3) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: time (value reference 0) cannot be set",
               fname);
       return CM_ERROR;
     }
-    if (i >= CM_NV) {
+    if (i < 0) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: unknown value reference %u", fname, vr[k]);
       return CM_ERROR;
     }
@@ -160,21 +228,10 @@ int cm_set_real(cm_instance* inst, const unsigned int* vr, size_t n, const doubl
                 fname, cm_names[i]);
         return CM_ERROR;
       }
-      if (cm_has_min[i] && x < cm_min[i]) {
-        cm_logf(inst, CM_ERROR, "logStatusError",
-                "%s: parameter %s = %.17g is below its minimum %.17g (%s)", fname, cm_names[i], x,
-                cm_min[i], cm_descr[i]);
-        return CM_ERROR;
-      }
-      if (cm_has_max[i] && x > cm_max[i]) {
-        cm_logf(inst, CM_ERROR, "logStatusError",
-                "%s: parameter %s = %.17g is above its maximum %.17g (%s)", fname, cm_names[i], x,
-                cm_max[i], cm_descr[i]);
-        return CM_ERROR;
-      }
+      if (check_parameter(inst, i, x, fname) != CM_OK) return CM_ERROR;
     }
   }
-  for (k = 0; k < n; k++) inst->v[vr_index(vr[k])] = value[k];
+  for (k = 0; k < n; k++) inst->v[value_index(vr[k])] = value[k];
   if (n > 0) inst->dirty = 1;
   return CM_OK;
 }
@@ -186,14 +243,20 @@ int cm_get_real(cm_instance* inst, const unsigned int* vr, size_t n, double* val
     cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
     return CM_ERROR;
   }
+  if (inst->mode == CM_MODE_INSTANTIATED) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "%s must not be called in Instantiated (values exist from Initialization Mode on)",
+            fname);
+    return CM_ERROR;
+  }
   for (k = 0; k < n; k++) {
-    if (vr[k] != 0 && vr_index(vr[k]) >= CM_NV) {
+    if (value_index(vr[k]) < 0 && !(vr[k] == 0 && inst->fmi_major == 3)) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: unknown value reference %u", fname, vr[k]);
       return CM_ERROR;
     }
   }
-  if (cm_update(inst) != CM_OK) return CM_ERROR;
-  for (k = 0; k < n; k++) value[k] = vr[k] == 0 ? inst->time : inst->v[vr_index(vr[k])];
+  if (update(inst) != CM_OK) return CM_ERROR;
+  for (k = 0; k < n; k++) value[k] = vr[k] == 0 ? inst->time : inst->v[vr[k] - 1u];
   return CM_OK;
 }
 
@@ -209,15 +272,16 @@ int cm_enter_init(cm_instance* inst, double start_time) {
 }
 
 /* Checks of the parameter set as a whole (the model's assert statements). */
-static int run_checks(cm_instance* inst) {
+static int run_checks(cm_instance* inst, const double* p, const char* context) {
   int i, bad = 0;
   if (CM_NCHK == 0) return CM_OK;
-  inst->arg[0] = inst->v + CM_OFF_P;
+  inst->arg[0] = p;
   inst->res[0] = inst->chk;
   if (cm_chk(inst->arg, inst->res, inst->iw, inst->w, 0)) return CM_ERROR;
   for (i = 0; i < CM_NCHK; i++) {
     if (!(inst->chk[i] > 0.5)) {
-      cm_logf(inst, CM_ERROR, "logStatusError", "invalid parameters: %s", cm_check_msg[i]);
+      cm_logf(inst, CM_ERROR, "logStatusError", "%sinvalid parameters: %s", context,
+              cm_check_msg[i]);
       bad = 1;
     }
   }
@@ -225,9 +289,9 @@ static int run_checks(cm_instance* inst) {
 }
 
 int cm_exit_init(cm_instance* inst) {
-  if (run_checks(inst) != CM_OK) return CM_ERROR;
+  if (run_checks(inst, inst->v + CM_OFF_P, "") != CM_OK) return CM_ERROR;
   inst->dirty = 1;
-  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  if (update(inst) != CM_OK) return CM_ERROR;
   if (!all_finite(inst->v, CM_NV)) {
     cm_logf(inst, CM_ERROR, "logStatusError", "initial values are not finite");
     return CM_ERROR;
@@ -236,22 +300,32 @@ int cm_exit_init(cm_instance* inst) {
   return CM_OK;
 }
 
+static int expm_pade(int n, const double* a, double* e, double* x, double* num, double* den,
+                     int* piv);
+
 int cm_do_step(cm_instance* inst, double t, double h) {
   int i, j;
   double fs;
   const int na = CM_NA;
+  double x_before[CM_NX + 1];
   if (!isfinite(t) || !isfinite(h) || h < 0) {
     cm_logf(inst, CM_ERROR, "logStatusError",
             "doStep: invalid communication point %g or step size %g", t, h);
     return CM_ERROR;
   }
   if (fabs(t - inst->time) > 1e-9 * (1.0 + fabs(inst->time))) {
-    cm_logf(inst, CM_WARNING, "logStatusWarning",
+    cm_logf(inst, CM_ERROR, "logStatusError",
             "doStep: communication point %.17g differs from the FMU time %.17g", t, inst->time);
+    return CM_ERROR;
   }
+  if (!isfinite(t + h)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "doStep: t + h = %g + %g overflows", t, h);
+    return CM_ERROR;
+  }
+  for (i = 0; i < CM_NX; i++) x_before[i] = inst->v[CM_OFF_X + i];
   if (CM_NX > 0 && h > 0) {
     inst->dirty = 1;
-    if (cm_update(inst) != CM_OK) return CM_ERROR;
+    if (update(inst) != CM_OK) return CM_ERROR;
     if (eval_jac(inst) != CM_OK) return CM_ERROR;
     /* augmented matrix [[h A, b], [0, 0]] (column-major) with b = h f / fs: the top-right
      * block of its exponential, phi1(h A) b, is linear in b, so b is scaled to unit size
@@ -267,7 +341,8 @@ int cm_do_step(cm_instance* inst, double t, double h) {
         else if (i < CM_NX && j == CM_NX) a = h * inst->v[CM_OFF_DX + i] / fs;
         inst->ma[i + j * na] = a;
       }
-    if (cm_expm(na, inst->ma, inst->me, inst->m1, inst->m2, inst->m3, inst->piv) != 0 ||
+    if (!isfinite(fs) ||
+        expm_pade(na, inst->ma, inst->me, inst->m1, inst->m2, inst->m3, inst->piv) != 0 ||
         !all_finite(inst->me, na * na)) {
       cm_logf(inst, CM_ERROR, "logStatusError", "doStep: matrix exponential failed at t = %g",
               inst->time);
@@ -275,14 +350,16 @@ int cm_do_step(cm_instance* inst, double t, double h) {
     }
     for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += fs * inst->me[i + CM_NX * na];
   }
-  inst->time = t + h;
   inst->dirty = 1;
-  inst->n_steps++;
-  if (cm_update(inst) != CM_OK) return CM_ERROR;
-  if (!all_finite(inst->v, CM_NV)) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "doStep: non-finite values at t = %g", inst->time);
+  if (update(inst) != CM_OK || !all_finite(inst->v, CM_NV)) {
+    /* the step is refused: back to the state before it (the time is unchanged) */
+    for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] = x_before[i];
+    inst->dirty = 1;
+    cm_logf(inst, CM_ERROR, "logStatusError", "doStep: non-finite values at t = %.17g", t + h);
     return CM_ERROR;
   }
+  inst->time = t + h;
+  inst->n_steps++;
   return CM_OK;
 }
 
@@ -311,76 +388,55 @@ static int jac_entry(const cm_instance* inst, int row, int col, double* out) {
 
 int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
                    const unsigned int* known, size_t nk, const double* dv_known,
-                   double* dv_unknown) {
+                   double* dv_unknown, const char* fname) {
   size_t a, b;
   if ((nu > 0 && (unknown == NULL || dv_unknown == NULL)) ||
       (nk > 0 && (known == NULL || dv_known == NULL))) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "getDirectionalDerivative: NULL array argument");
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
     return CM_ERROR;
   }
   for (a = 0; a < nu; a++) {
-    int r = vr_index(unknown[a]);
-    if (unknown[a] == 0 || r >= CM_NV || r < CM_OFF_X) {
+    int r = value_index(unknown[a]);
+    if (r < CM_OFF_X) {
       cm_logf(inst, CM_ERROR, "logStatusError",
-              "getDirectionalDerivative: value reference %u is not an output, state or derivative",
+              "%s: value reference %u is not an output, state or derivative", fname,
               unknown[a]);
       return CM_ERROR;
     }
   }
   for (b = 0; b < nk; b++) {
-    int c = vr_index(known[b]);
-    if (known[b] == 0 || c >= CM_OFF_Y) {
+    int c = value_index(known[b]);
+    if (c < 0 || c >= CM_OFF_Y) {
       cm_logf(inst, CM_ERROR, "logStatusError",
-              "getDirectionalDerivative: value reference %u is not a parameter, input or state",
-              known[b]);
+              "%s: value reference %u is not a parameter, input or state", fname, known[b]);
+      return CM_ERROR;
+    }
+    if (!isfinite(dv_known[b])) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: seed %zu is not finite", fname, b);
       return CM_ERROR;
     }
   }
-  if (cm_update(inst) != CM_OK || eval_jac(inst) != CM_OK) return CM_ERROR;
+  if (update(inst) != CM_OK || eval_jac(inst) != CM_OK) return CM_ERROR;
   for (a = 0; a < nu; a++) {
     double s = 0.0, e;
     for (b = 0; b < nk; b++)
-      if (jac_entry(inst, vr_index(unknown[a]), vr_index(known[b]), &e)) s += e * dv_known[b];
+      if (jac_entry(inst, value_index(unknown[a]), value_index(known[b]), &e))
+        s += e * dv_known[b];
     dv_unknown[a] = s;
   }
   return CM_OK;
 }
 
-void cm_snapshot_take(const cm_instance* inst, cm_snapshot* s) {
-  memset(s, 0, sizeof *s);
-  s->magic = CM_MAGIC;
-  s->nv = CM_NV;
-  s->mode = (int)inst->mode;
-  s->dirty = inst->dirty;
-  s->states_set = inst->states_set;
-  s->time = inst->time;
-  memcpy(s->v, inst->v, sizeof s->v);
-}
-
-int cm_snapshot_restore(cm_instance* inst, const cm_snapshot* s) {
-  if (s == NULL || s->magic != CM_MAGIC || s->nv != CM_NV || s->mode < 0 ||
-      s->mode > CM_MODE_TERMINATED) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "setFMUState: not a state of this model");
-    return CM_ERROR;
-  }
-  inst->mode = (cm_mode)s->mode;
-  inst->time = s->time;
-  inst->states_set = s->states_set;
-  memcpy(inst->v, s->v, sizeof inst->v);
-  inst->dirty = 1;
-  return CM_OK;
-}
-
-int cm_set_states(cm_instance* inst, const double* x, size_t nx) {
+int cm_set_states(cm_instance* inst, const double* x, size_t nx, const char* fname) {
   size_t i;
   if (nx != (size_t)CM_NX || (nx > 0 && x == NULL)) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "setContinuousStates: expected %d states, got %zu",
-            CM_NX, nx);
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: expected %d states, got %zu%s", fname,
+            CM_NX, nx, x == NULL ? " (NULL array)" : "");
     return CM_ERROR;
   }
   for (i = 0; i < nx; i++) {
     if (!isfinite(x[i])) {
-      cm_logf(inst, CM_ERROR, "logStatusError", "setContinuousStates: state %s is not finite",
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: state %s is not finite", fname,
               cm_names[CM_OFF_X + i]);
       return CM_ERROR;
     }
@@ -391,27 +447,264 @@ int cm_set_states(cm_instance* inst, const double* x, size_t nx) {
   return CM_OK;
 }
 
-int cm_get_states(cm_instance* inst, double* x, size_t nx) {
+int cm_get_states(cm_instance* inst, double* x, size_t nx, const char* fname) {
   size_t i;
   if (nx != (size_t)CM_NX || (nx > 0 && x == NULL)) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "getContinuousStates: expected %d states, got %zu",
-            CM_NX, nx);
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: expected %d states, got %zu%s", fname,
+            CM_NX, nx, x == NULL ? " (NULL array)" : "");
     return CM_ERROR;
   }
-  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  if (update(inst) != CM_OK) return CM_ERROR;
   for (i = 0; i < nx; i++) x[i] = inst->v[CM_OFF_X + i];
   return CM_OK;
 }
 
-int cm_get_derivatives(cm_instance* inst, double* dx, size_t nx) {
+int cm_get_derivatives(cm_instance* inst, double* dx, size_t nx, const char* fname) {
   size_t i;
   if (nx != (size_t)CM_NX || (nx > 0 && dx == NULL)) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "getDerivatives: expected %d states, got %zu",
-            CM_NX, nx);
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: expected %d states, got %zu%s", fname,
+            CM_NX, nx, dx == NULL ? " (NULL array)" : "");
     return CM_ERROR;
   }
-  if (cm_update(inst) != CM_OK) return CM_ERROR;
+  if (update(inst) != CM_OK) return CM_ERROR;
   for (i = 0; i < nx; i++) dx[i] = inst->v[CM_OFF_DX + i];
+  return CM_OK;
+}
+
+int cm_set_time(cm_instance* inst, double t, const char* fname) {
+  if (!isfinite(t)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "%s: time %g is not finite", fname, t);
+    return CM_ERROR;
+  }
+  inst->time = t;
+  inst->dirty = 1;
+  return CM_OK;
+}
+
+/* ---- FMU state ---- */
+
+typedef struct cm_snapshot {
+  uint32_t magic; /* CM_STATE_MAGIC while alive */
+  const struct cm_snapshot* self;
+  const void* model_tag;
+  int mode;
+  int dirty;
+  int states_set;
+  double time;
+  double v[CM_NV + 1];
+} cm_snapshot;
+
+static cm_snapshot* check_snapshot(void* p) {
+  cm_snapshot* s = (cm_snapshot*)p;
+  if (!plausible_pointer(p)) return NULL;
+  if (s->magic != CM_STATE_MAGIC || s->self != s || s->model_tag != (const void*)model_tag)
+    return NULL;
+  return s;
+}
+
+static int bad_state(cm_instance* inst, const char* fname, const char* why) {
+  cm_logf(inst, CM_ERROR, "logStatusError", "%s: %s", fname, why);
+  return CM_ERROR;
+}
+
+/* the values of a state, whatever its origin, are those a run of this FMU can reach */
+static int validate_values(cm_instance* inst, int mode, double time, const double* v,
+                           const char* fname) {
+  int i;
+  if (mode < CM_MODE_INSTANTIATED || mode > CM_MODE_TERMINATED)
+    return bad_state(inst, fname, "invalid mode in the state");
+  if (inst->is_cosim ? (mode == CM_MODE_EVENT || mode == CM_MODE_CONT) : mode == CM_MODE_STEP)
+    return bad_state(inst, fname, "the state belongs to an instance of the other interface "
+                     "(Co-Simulation / Model Exchange)");
+  if (!isfinite(time)) return bad_state(inst, fname, "the time in the state is not finite");
+  for (i = 0; i < CM_NV; i++) {
+    if (!isfinite(v[i])) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s: value of %s in the state is not finite",
+              fname, cm_names[i]);
+      return CM_ERROR;
+    }
+  }
+  for (i = 0; i < CM_NP; i++)
+    if (check_parameter(inst, i, v[i], fname) != CM_OK) return CM_ERROR;
+  if (mode != CM_MODE_INSTANTIATED && mode != CM_MODE_INIT) {
+    char context[160];
+    snprintf(context, sizeof context, "%s: ", fname);
+    if (run_checks(inst, v + CM_OFF_P, context) != CM_OK) return CM_ERROR;
+  }
+  return CM_OK;
+}
+
+static void snapshot_take(const cm_instance* inst, cm_snapshot* s) {
+  memset(s, 0, sizeof *s);
+  s->magic = CM_STATE_MAGIC;
+  s->self = s;
+  s->model_tag = model_tag;
+  s->mode = (int)inst->mode;
+  s->dirty = inst->dirty;
+  s->states_set = inst->states_set;
+  s->time = inst->time;
+  memcpy(s->v, inst->v, sizeof s->v);
+}
+
+int cm_state_get(cm_instance* inst, void** state, const char* fname) {
+  cm_snapshot* s;
+  if (state == NULL) return bad_state(inst, fname, "NULL state argument");
+  if (*state == NULL) {
+    s = (cm_snapshot*)calloc(1, sizeof(cm_snapshot));
+    if (s == NULL) return bad_state(inst, fname, "out of memory");
+  } else if ((s = check_snapshot(*state)) == NULL) {
+    return bad_state(inst, fname, "not a state of this model");
+  }
+  snapshot_take(inst, s);
+  *state = s;
+  return CM_OK;
+}
+
+int cm_state_set(cm_instance* inst, void* state, const char* fname) {
+  cm_snapshot* s = check_snapshot(state);
+  if (s == NULL) return bad_state(inst, fname, "not a state of this model");
+  if (validate_values(inst, s->mode, s->time, s->v, fname) != CM_OK) return CM_ERROR;
+  inst->mode = (cm_mode)s->mode;
+  inst->time = s->time;
+  inst->states_set = s->states_set;
+  memcpy(inst->v, s->v, sizeof inst->v);
+  inst->dirty = 1;
+  return CM_OK;
+}
+
+int cm_state_free(cm_instance* inst, void** state, const char* fname) {
+  cm_snapshot* s;
+  if (state == NULL) return bad_state(inst, fname, "NULL state argument");
+  if (*state == NULL) return CM_OK;
+  if ((s = check_snapshot(*state)) == NULL)
+    return bad_state(inst, fname, "not a state of this model");
+  s->magic = 0;
+  free(s);
+  *state = NULL;
+  return CM_OK;
+}
+
+int cm_state_serialized_size(cm_instance* inst, void* state, size_t* size, const char* fname) {
+  if (check_snapshot(state) == NULL) return bad_state(inst, fname, "not a state of this model");
+  if (size == NULL) return bad_state(inst, fname, "NULL size argument");
+  *size = CM_STATE_SIZE;
+  return CM_OK;
+}
+
+uint32_t cm_crc32(const unsigned char* data, size_t n) {
+  uint32_t c = 0xFFFFFFFFu;
+  size_t i;
+  int k;
+  for (i = 0; i < n; i++) {
+    c ^= data[i];
+    for (k = 0; k < 8; k++) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+static void put_u32(unsigned char* b, uint32_t x) {
+  int i;
+  for (i = 0; i < 4; i++) b[i] = (unsigned char)(x >> (8 * i));
+}
+static uint32_t get_u32(const unsigned char* b) {
+  return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
+}
+static void put_f64(unsigned char* b, double x) {
+  uint64_t u;
+  int i;
+  memcpy(&u, &x, 8);
+  for (i = 0; i < 8; i++) b[i] = (unsigned char)(u >> (8 * i));
+}
+static double get_f64(const unsigned char* b) {
+  uint64_t u = 0;
+  double x;
+  int i;
+  for (i = 7; i >= 0; i--) u = (u << 8) | b[i];
+  memcpy(&x, &u, 8);
+  return x;
+}
+
+static const char state_magic[8] = {'c', 'o', 's', 'i', 'm', 'S', 'T', '\0'};
+
+int cm_state_serialize(cm_instance* inst, void* state, unsigned char* buf, size_t size,
+                       const char* fname) {
+  const cm_snapshot* s = check_snapshot(state);
+  char guid[CM_STATE_GUID_LEN];
+  int i;
+  if (s == NULL) return bad_state(inst, fname, "not a state of this model");
+  if (buf == NULL || size != CM_STATE_SIZE) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "%s: the buffer must have the serialized size, %u bytes (got %zu)", fname,
+            (unsigned)CM_STATE_SIZE, size);
+    return CM_ERROR;
+  }
+  memset(buf, 0, CM_STATE_SIZE);
+  memcpy(buf, state_magic, 8);
+  put_u32(buf + 8, CM_STATE_VERSION);
+  put_u32(buf + 12, CM_STATE_SIZE);
+  memset(guid, 0, sizeof guid);
+  strncpy(guid, CM_GUID, sizeof guid - 1);
+  memcpy(buf + 16, guid, sizeof guid);
+  put_u32(buf + 56, (uint32_t)CM_NV);
+  put_u32(buf + 60, (uint32_t)s->mode);
+  put_u32(buf + 64, (uint32_t)((s->dirty ? 1u : 0u) | (s->states_set ? 2u : 0u)));
+  put_u32(buf + 68, 0u);
+  put_f64(buf + 72, s->time);
+  for (i = 0; i < CM_NV; i++) put_f64(buf + CM_STATE_HEADER + 8 * i, s->v[i]);
+  put_u32(buf + CM_STATE_SIZE - 4, cm_crc32(buf, CM_STATE_SIZE - 4));
+  return CM_OK;
+}
+
+int cm_state_deserialize(cm_instance* inst, const unsigned char* buf, size_t size, void** state,
+                         const char* fname) {
+  cm_snapshot tmp, *s;
+  char guid[CM_STATE_GUID_LEN];
+  uint32_t mode, flags;
+  int i;
+  if (buf == NULL || state == NULL) return bad_state(inst, fname, "NULL argument");
+  if (size < CM_STATE_HEADER || memcmp(buf, state_magic, 8) != 0)
+    return bad_state(inst, fname, "not a serialized state of a cosim FMU");
+  if (get_u32(buf + 8) != CM_STATE_VERSION) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "%s: serialized state format version %u, this FMU reads version %u", fname,
+            (unsigned)get_u32(buf + 8), CM_STATE_VERSION);
+    return CM_ERROR;
+  }
+  memset(guid, 0, sizeof guid);
+  strncpy(guid, CM_GUID, sizeof guid - 1);
+  if (memcmp(buf + 16, guid, sizeof guid) != 0)
+    return bad_state(inst, fname, "not a serialized state of this model (other GUID)");
+  if (size != CM_STATE_SIZE || get_u32(buf + 12) != CM_STATE_SIZE ||
+      get_u32(buf + 56) != (uint32_t)CM_NV) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "%s: %zu bytes is not a serialized state of this model (%u bytes)", fname, size,
+            (unsigned)CM_STATE_SIZE);
+    return CM_ERROR;
+  }
+  if (get_u32(buf + CM_STATE_SIZE - 4) != cm_crc32(buf, CM_STATE_SIZE - 4))
+    return bad_state(inst, fname, "the serialized state is corrupted (checksum mismatch)");
+  mode = get_u32(buf + 60);
+  flags = get_u32(buf + 64);
+  if (mode > (uint32_t)CM_MODE_TERMINATED || flags > 3u || get_u32(buf + 68) != 0u)
+    return bad_state(inst, fname, "invalid header fields in the serialized state");
+  memset(&tmp, 0, sizeof tmp);
+  tmp.mode = (int)mode;
+  tmp.dirty = (flags & 1u) != 0;
+  tmp.states_set = (flags & 2u) != 0;
+  tmp.time = get_f64(buf + 72);
+  for (i = 0; i < CM_NV; i++) tmp.v[i] = get_f64(buf + CM_STATE_HEADER + 8 * i);
+  if (validate_values(inst, tmp.mode, tmp.time, tmp.v, fname) != CM_OK) return CM_ERROR;
+  if (*state == NULL) {
+    s = (cm_snapshot*)calloc(1, sizeof(cm_snapshot));
+    if (s == NULL) return bad_state(inst, fname, "out of memory");
+  } else if ((s = check_snapshot(*state)) == NULL) {
+    return bad_state(inst, fname, "not a state of this model");
+  }
+  tmp.magic = CM_STATE_MAGIC;
+  tmp.self = s;
+  tmp.model_tag = model_tag;
+  *s = tmp;
+  *state = s;
   return CM_OK;
 }
 
@@ -460,7 +753,7 @@ static int solve(int n, double* d, double* nrhs, int* piv) {
   return 0;
 }
 
-int cm_expm(int n, const double* a, double* e, double* x, double* num, double* den, int* piv) {
+static int expm_pade(int n, const double* a, double* e, double* x, double* num, double* den, int* piv) {
   /* Pade [6/6] coefficients c_k = (2q-k)! q! / ((2q)! k! (q-k)!), q = 6 */
   static const double c[7] = {1.0, 0.5, 5.0 / 44.0, 1.0 / 66.0, 1.0 / 792.0, 1.0 / 15840.0,
                               1.0 / 665280.0};
@@ -472,7 +765,11 @@ int cm_expm(int n, const double* a, double* e, double* x, double* num, double* d
     if (col > norm) norm = col;
   }
   if (!isfinite(norm)) return -1;
-  if (norm > 0.5) s = (int)ceil(log2(norm / 0.5));
+  if (norm > 0.5) { /* s = ceil(log2(norm / 0.5)), exactly, without libm's log2 */
+    int ex;
+    double m = frexp(norm / 0.5, &ex);
+    s = (m == 0.5) ? ex - 1 : ex;
+  }
   if (s > 1000) return -1;
   scale = ldexp(1.0, -s);
   /* x = A / 2^s ; num = sum c_k x^k ; den = sum (-1)^k c_k x^k ; e holds the powers */

@@ -8,7 +8,8 @@
  * instance, the value layout and the operations shared by the FMI 2 and FMI 3 layers.
  *
  * Value layout: v = [ p (CM_NP) | u (CM_NU) | x (CM_NX) | y (CM_NY) | dx/dt (CM_NX) ];
- * value reference vr = 1 + index in v; vr 0 is time (FMI 3 independent variable).
+ * value reference vr = 1 + index in v. In FMI 3.0, vr 0 is time (the independent
+ * variable); FMI 2.0 declares no value reference 0.
  *
  * Integrator (cm_do_step): exponential Rosenbrock-Euler, with the inputs held constant
  * over the communication step:  x(t+h) = x + h phi1(h A) f(x, u, p),  A = df/dx(x, u, p),
@@ -17,12 +18,51 @@
  * For a linear time-invariant model (all cosim models) this is the exact solution for
  * inputs constant over the step, whatever the stiffness; for a nonlinear model it is
  * second order and L-stable.
+ *
+ * Symbols: every function and table shared between the C files of one FMU is renamed
+ * with the model's prefix CM_PREFIX (cm_model_data.h: model identifier, FMI version and
+ * a hash of the model), so two FMUs linked into one program or loaded into one process
+ * with RTLD_GLOBAL never share a symbol; the FMUs are also compiled with hidden
+ * visibility, so only the fmi2.../fmi3... functions are exported.
+ *
+ * Pointer checks: an instance or FMU-state pointer is accepted only if it is not NULL,
+ * not in the first page of memory (< 4096), aligned, and points to an object that carries
+ * this FMU's magic number, a pointer to itself and the address of this FMU's model tag
+ * (so an instance of another cosim FMU, a copy, or a freed instance is refused). A
+ * pointer into unmapped memory above the first page cannot be detected without a
+ * registry and crashes, as in any C library.
  */
 #ifndef COSIM_CORE_H
 #define COSIM_CORE_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include "cm_model_data.h"
+
+/* the shared functions of cosim_core.c, renamed with the model prefix (CM_SYM and
+ * CM_PREFIX: cm_model_data.h) */
+#define cm_logf CM_SYM(logf)
+#define cm_check_instance CM_SYM(check_instance)
+#define cm_init_instance CM_SYM(init_instance)
+#define cm_defaults CM_SYM(defaults)
+#define cm_set_real CM_SYM(set_real)
+#define cm_get_real CM_SYM(get_real)
+#define cm_enter_init CM_SYM(enter_init)
+#define cm_exit_init CM_SYM(exit_init)
+#define cm_do_step CM_SYM(do_step)
+#define cm_directional CM_SYM(directional)
+#define cm_require_mode CM_SYM(require_mode)
+#define cm_set_states CM_SYM(set_states)
+#define cm_get_states CM_SYM(get_states)
+#define cm_get_derivatives CM_SYM(get_derivatives)
+#define cm_set_time CM_SYM(set_time)
+#define cm_state_get CM_SYM(state_get)
+#define cm_state_set CM_SYM(state_set)
+#define cm_state_free CM_SYM(state_free)
+#define cm_state_serialized_size CM_SYM(state_serialized_size)
+#define cm_state_serialize CM_SYM(state_serialize)
+#define cm_state_deserialize CM_SYM(state_deserialize)
+#define cm_crc32 CM_SYM(crc32)
 
 #define CM_OFF_P 0
 #define CM_OFF_U (CM_OFF_P + CM_NP)
@@ -48,24 +88,28 @@ typedef enum {
   CM_MODE_TERMINATED = 5
 } cm_mode;
 
-#define CM_MAGIC 0x434F534DUL  /* "COSM" */
+#define CM_MAGIC 0x434F534DUL        /* "COSM": a live instance */
+#define CM_STATE_MAGIC 0x434F5354UL  /* "COST": a live FMU state */
 
 struct cm_instance;
 typedef void (*cm_log_fn)(struct cm_instance* inst, int status, const char* category,
                           const char* message);
 
 typedef struct cm_instance {
-  unsigned long magic;
+  uint32_t magic;           /* CM_MAGIC while alive, 0 once freed */
+  const struct cm_instance* self;
+  const void* model_tag;    /* address of this FMU's model tag (see cosim_core.c) */
   char name[128];
-  int is_cosim;           /* 1: co-simulation, 0: model exchange */
+  int fmi_major;            /* 2 or 3 */
+  int is_cosim;             /* 1: co-simulation, 0: model exchange */
   int logging_on;
   cm_mode mode;
   double time;
-  double v[CM_NV + 1];    /* +1: no zero-sized array for models without values */
-  int dirty;              /* outputs and derivatives must be recomputed */
-  int states_set;         /* ME: the importer has set the continuous states */
-  cm_log_fn log;          /* set by the FMI layer */
-  void* env;              /* FMI-layer data (callbacks, environment) */
+  double v[CM_NV + 1];      /* +1: no zero-sized array for models without values */
+  int dirty;                /* outputs and derivatives must be recomputed */
+  int states_set;           /* ME: the importer has set the continuous states */
+  cm_log_fn log;            /* set by the FMI layer */
+  void* env;                /* FMI-layer data (callbacks, environment) */
   /* work space of the CasADi functions */
   const double* arg[CM_SZ_ARG + 1];
   double* res[CM_SZ_RES + 1];
@@ -83,21 +127,27 @@ typedef struct cm_instance {
   unsigned long long n_rhs;
 } cm_instance;
 
-/* snapshot stored by get/set/serialize FMU state */
-typedef struct {
-  unsigned long magic;
-  unsigned long nv;
-  int mode;
-  int dirty;
-  int states_set;
-  double time;
-  double v[CM_NV + 1];
-} cm_snapshot;
+/* Serialized FMU state (platform independent: little-endian integers, IEEE 754 doubles):
+ *   0  char[8]   "cosimST\0"                  8  uint32  format version (CM_STATE_VERSION)
+ *  12  uint32    total size in bytes          16  char[40] GUID / instantiation token
+ *  56  uint32    number of values CM_NV       60  uint32  mode (cm_mode)
+ *  64  uint32    flags: 1 dirty, 2 states set 68  uint32  0 (reserved)
+ *  72  float64   time                         80  float64 v[CM_NV]
+ *  80 + 8 CM_NV  uint32  CRC-32 (IEEE, as zlib.crc32) of all preceding bytes */
+#define CM_STATE_VERSION 1u
+#define CM_STATE_HEADER 80u
+#define CM_STATE_GUID_LEN 40u
+#define CM_STATE_SIZE (CM_STATE_HEADER + 8u * (unsigned)CM_NV + 4u)
 
-void cm_logf(cm_instance* inst, int status, const char* category, const char* fmt, ...);
-int cm_check_instance(const cm_instance* inst);
+void cm_logf(cm_instance* inst, int status, const char* category, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+cm_instance* cm_check_instance(void* p);
+void cm_init_instance(cm_instance* inst, const char* name, int fmi_major, int is_cosim,
+                      int logging_on, cm_log_fn log, void* env);
 void cm_defaults(cm_instance* inst);
-int cm_update(cm_instance* inst);
 int cm_set_real(cm_instance* inst, const unsigned int* vr, size_t n, const double* value,
                 const char* fname);
 int cm_get_real(cm_instance* inst, const unsigned int* vr, size_t n, double* value,
@@ -107,14 +157,22 @@ int cm_exit_init(cm_instance* inst);
 int cm_do_step(cm_instance* inst, double t, double h);
 int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
                    const unsigned int* known, size_t nk, const double* dv_known,
-                   double* dv_unknown);
+                   double* dv_unknown, const char* fname);
 int cm_require_mode(cm_instance* inst, unsigned int allowed_mask, const char* fname);
-void cm_snapshot_take(const cm_instance* inst, cm_snapshot* s);
-int cm_snapshot_restore(cm_instance* inst, const cm_snapshot* s);
-int cm_set_states(cm_instance* inst, const double* x, size_t nx);
-int cm_get_states(cm_instance* inst, double* x, size_t nx);
-int cm_get_derivatives(cm_instance* inst, double* dx, size_t nx);
-int cm_expm(int n, const double* a, double* e, double* w1, double* w2, double* w3, int* piv);
+int cm_set_states(cm_instance* inst, const double* x, size_t nx, const char* fname);
+int cm_get_states(cm_instance* inst, double* x, size_t nx, const char* fname);
+int cm_get_derivatives(cm_instance* inst, double* dx, size_t nx, const char* fname);
+int cm_set_time(cm_instance* inst, double t, const char* fname);
+/* FMU state: in memory (get/set/free) and serialized */
+int cm_state_get(cm_instance* inst, void** state, const char* fname);
+int cm_state_set(cm_instance* inst, void* state, const char* fname);
+int cm_state_free(cm_instance* inst, void** state, const char* fname);
+int cm_state_serialized_size(cm_instance* inst, void* state, size_t* size, const char* fname);
+int cm_state_serialize(cm_instance* inst, void* state, unsigned char* buf, size_t size,
+                       const char* fname);
+int cm_state_deserialize(cm_instance* inst, const unsigned char* buf, size_t size, void** state,
+                         const char* fname);
+uint32_t cm_crc32(const unsigned char* data, size_t n);
 
 #define CM_BIT(mode) (1u << (mode))
 

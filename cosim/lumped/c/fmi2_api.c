@@ -1,7 +1,8 @@
 /*
  * fmi2_api.c -- FMI 2.0 Model Exchange and Co-Simulation interface of a cosim FMU.
- * Every function checks its instance and the calling sequence and returns fmi2Error
- * (with a log message) instead of crashing on a wrong call.
+ * Every function checks its instance pointer (see cosim_core.h for what can be checked),
+ * its arguments and the calling sequence, and returns fmi2Error (with a log message)
+ * instead of crashing or returning fmi2OK on a wrong call.
  */
 #include <stdarg.h>
 #include <stdlib.h>
@@ -21,9 +22,9 @@ static void fmi2_log(cm_instance* inst, int status, const char* category, const 
                    message);
 }
 
-#define GET_INST(c, fname)                         \
-  cm_instance* inst = (cm_instance*)(c);           \
-  if (!cm_check_instance(inst)) return fmi2Error;  \
+#define GET_INST(c, fname)                        \
+  cm_instance* inst = cm_check_instance(c);       \
+  if (inst == NULL) return fmi2Error;             \
   (void)(fname)
 
 #define REQUIRE(mask, fname) \
@@ -38,9 +39,20 @@ const char* fmi2GetVersion(void) { return fmi2Version; }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
+  size_t i;
   GET_INST(c, "fmi2SetDebugLogging");
-  (void)nCategories;
-  (void)categories;
+  if (nCategories > 0 && categories == NULL) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "fmi2SetDebugLogging: NULL categories");
+    return fmi2Error;
+  }
+  for (i = 0; i < nCategories; i++) {
+    if (categories[i] == NULL || (strcmp(categories[i], "logStatusWarning") != 0 &&
+                                  strcmp(categories[i], "logStatusError") != 0)) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "fmi2SetDebugLogging: unknown log category %s",
+              categories[i] ? categories[i] : "(null)");
+      return fmi2Error;
+    }
+  }
   inst->logging_on = loggingOn ? 1 : 0;
   return fmi2OK;
 }
@@ -71,20 +83,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     return NULL;
   }
   env->cb = *functions;
-  inst->magic = CM_MAGIC;
-  strncpy(inst->name, instanceName ? instanceName : "cosim", sizeof inst->name - 1);
-  inst->is_cosim = fmuType == fmi2CoSimulation;
-  inst->logging_on = loggingOn ? 1 : 0;
-  inst->log = fmi2_log;
-  inst->env = env;
-  cm_defaults(inst);
+  cm_init_instance(inst, instanceName, 2, fmuType == fmi2CoSimulation, loggingOn ? 1 : 0,
+                   fmi2_log, env);
   return inst;
 }
 
 void fmi2FreeInstance(fmi2Component c) {
-  cm_instance* inst = (cm_instance*)c;
-  if (!cm_check_instance(inst)) return;
+  cm_instance* inst = cm_check_instance(c);
+  if (inst == NULL) return;
   inst->magic = 0;
+  inst->self = NULL;
   free(inst->env);
   free(inst);
 }
@@ -95,8 +103,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
   GET_INST(c, "fmi2SetupExperiment");
   (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
   REQUIRE(CM_BIT(CM_MODE_INSTANTIATED), "fmi2SetupExperiment");
-  inst->time = startTime;
-  return fmi2OK;
+  return (fmi2Status)cm_set_time(inst, startTime, "fmi2SetupExperiment");
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
@@ -179,83 +186,39 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
   return no_variables(inst, nvr, "fmi2SetString");
 }
 
-/* ---- FMU state ---- */
+/* ---- FMU state (cosim_core.c: validated, platform-independent serialization) ---- */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
-  cm_snapshot* s;
   GET_INST(c, "fmi2GetFMUstate");
-  if (!FMUstate) return fmi2Error;
-  s = (cm_snapshot*)(*FMUstate);
-  if (s == NULL) {
-    s = (cm_snapshot*)calloc(1, sizeof(cm_snapshot));
-    if (!s) return fmi2Error;
-  } else if (s->magic != CM_MAGIC) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "fmi2GetFMUstate: not a state of this model");
-    return fmi2Error;
-  }
-  cm_snapshot_take(inst, s);
-  *FMUstate = s;
-  return fmi2OK;
+  return (fmi2Status)cm_state_get(inst, FMUstate, "fmi2GetFMUstate");
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
   GET_INST(c, "fmi2SetFMUstate");
-  return (fmi2Status)cm_snapshot_restore(inst, (const cm_snapshot*)FMUstate);
+  return (fmi2Status)cm_state_set(inst, FMUstate, "fmi2SetFMUstate");
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
   GET_INST(c, "fmi2FreeFMUstate");
-  if (!FMUstate) return fmi2Error;
-  if (*FMUstate) {
-    ((cm_snapshot*)(*FMUstate))->magic = 0;
-    free(*FMUstate);
-  }
-  *FMUstate = NULL;
-  return fmi2OK;
+  return (fmi2Status)cm_state_free(inst, FMUstate, "fmi2FreeFMUstate");
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t* size) {
   GET_INST(c, "fmi2SerializedFMUstateSize");
-  (void)FMUstate;
-  if (!size) return fmi2Error;
-  *size = sizeof(cm_snapshot);
-  return fmi2OK;
+  return (fmi2Status)cm_state_serialized_size(inst, FMUstate, size, "fmi2SerializedFMUstateSize");
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
                                  size_t size) {
-  const cm_snapshot* s = (const cm_snapshot*)FMUstate;
   GET_INST(c, "fmi2SerializeFMUstate");
-  if (!s || s->magic != CM_MAGIC || !serializedState || size < sizeof(cm_snapshot)) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "fmi2SerializeFMUstate: invalid state or buffer");
-    return fmi2Error;
-  }
-  memcpy(serializedState, s, sizeof(cm_snapshot));
-  return fmi2OK;
+  return (fmi2Status)cm_state_serialize(inst, FMUstate, (unsigned char*)serializedState, size,
+                                        "fmi2SerializeFMUstate");
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate* FMUstate) {
-  cm_snapshot tmp, *s;
   GET_INST(c, "fmi2DeSerializeFMUstate");
-  if (!serializedState || !FMUstate || size != sizeof(cm_snapshot)) {
-    cm_logf(inst, CM_ERROR, "logStatusError",
-            "fmi2DeSerializeFMUstate: %zu bytes is not a serialized state of this model", size);
-    return fmi2Error;
-  }
-  memcpy(&tmp, serializedState, sizeof tmp);
-  if (tmp.magic != CM_MAGIC || tmp.nv != CM_NV) {
-    cm_logf(inst, CM_ERROR, "logStatusError",
-            "fmi2DeSerializeFMUstate: not a serialized state of this model");
-    return fmi2Error;
-  }
-  s = (cm_snapshot*)(*FMUstate);
-  if (s == NULL) {
-    s = (cm_snapshot*)calloc(1, sizeof(cm_snapshot));
-    if (!s) return fmi2Error;
-  }
-  *s = tmp;
-  *FMUstate = s;
-  return fmi2OK;
+  return (fmi2Status)cm_state_deserialize(inst, (const unsigned char*)serializedState, size,
+                                          FMUstate, "fmi2DeSerializeFMUstate");
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
@@ -265,7 +228,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
   GET_INST(c, "fmi2GetDirectionalDerivative");
   REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN, "fmi2GetDirectionalDerivative");
   return (fmi2Status)cm_directional(inst, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown,
-                                    dvUnknown);
+                                    dvUnknown, "fmi2GetDirectionalDerivative");
 }
 
 /* ---- Model Exchange ---- */
@@ -287,7 +250,10 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* eventInfo) {
   GET_INST(c, "fmi2NewDiscreteStates");
   REQUIRE_ME("fmi2NewDiscreteStates");
   REQUIRE(CM_BIT(CM_MODE_EVENT), "fmi2NewDiscreteStates");
-  if (!eventInfo) return fmi2Error;
+  if (!eventInfo) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "fmi2NewDiscreteStates: NULL eventInfo");
+    return fmi2Error;
+  }
   eventInfo->newDiscreteStatesNeeded = fmi2False;
   eventInfo->terminateSimulation = fmi2False;
   eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
@@ -322,29 +288,28 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
   GET_INST(c, "fmi2SetTime");
   REQUIRE_ME("fmi2SetTime");
   REQUIRE(CM_BIT(CM_MODE_EVENT) | CM_BIT(CM_MODE_CONT), "fmi2SetTime");
-  inst->time = time;
-  inst->dirty = 1;
-  return fmi2OK;
+  return (fmi2Status)cm_set_time(inst, time, "fmi2SetTime");
 }
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
   GET_INST(c, "fmi2SetContinuousStates");
   REQUIRE_ME("fmi2SetContinuousStates");
   REQUIRE(CM_BIT(CM_MODE_CONT), "fmi2SetContinuousStates");
-  return (fmi2Status)cm_set_states(inst, x, nx);
+  return (fmi2Status)cm_set_states(inst, x, nx, "fmi2SetContinuousStates");
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
   GET_INST(c, "fmi2GetDerivatives");
   REQUIRE_ME("fmi2GetDerivatives");
   REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN, "fmi2GetDerivatives");
-  return (fmi2Status)cm_get_derivatives(inst, derivatives, nx);
+  return (fmi2Status)cm_get_derivatives(inst, derivatives, nx, "fmi2GetDerivatives");
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
   GET_INST(c, "fmi2GetEventIndicators");
   (void)eventIndicators;
   REQUIRE_ME("fmi2GetEventIndicators");
+  REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN | CM_BIT(CM_MODE_TERMINATED), "fmi2GetEventIndicators");
   if (ni != 0) {
     cm_logf(inst, CM_ERROR, "logStatusError", "fmi2GetEventIndicators: the model has none");
     return fmi2Error;
@@ -356,14 +321,18 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
   GET_INST(c, "fmi2GetContinuousStates");
   REQUIRE_ME("fmi2GetContinuousStates");
   REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN, "fmi2GetContinuousStates");
-  return (fmi2Status)cm_get_states(inst, x, nx);
+  return (fmi2Status)cm_get_states(inst, x, nx, "fmi2GetContinuousStates");
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
   size_t i;
   GET_INST(c, "fmi2GetNominalsOfContinuousStates");
   REQUIRE_ME("fmi2GetNominalsOfContinuousStates");
-  if (nx != (size_t)CM_NX || (nx > 0 && !x_nominal)) return fmi2Error;
+  if (nx != (size_t)CM_NX || (nx > 0 && !x_nominal)) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "fmi2GetNominalsOfContinuousStates: expected %d states, got %zu", CM_NX, nx);
+    return fmi2Error;
+  }
   for (i = 0; i < nx; i++) x_nominal[i] = cm_nominal_x[i];
   return fmi2OK;
 }
@@ -417,7 +386,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status* va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real* value) {
   GET_INST(c, "fmi2GetRealStatus");
-  if (s == fmi2LastSuccessfulTime && value) {
+  if (s == fmi2LastSuccessfulTime && value && inst->is_cosim) {
     *value = inst->time;
     return fmi2OK;
   }
@@ -432,7 +401,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
   GET_INST(c, "fmi2GetBooleanStatus");
-  if (s == fmi2Terminated && value) {
+  if (s == fmi2Terminated && value && inst->is_cosim) {
     *value = fmi2False;
     return fmi2OK;
   }

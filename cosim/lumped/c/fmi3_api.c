@@ -1,7 +1,8 @@
 /*
  * fmi3_api.c -- FMI 3.0 Co-Simulation and Model Exchange interface of a cosim FMU.
- * Every function checks its instance and the calling sequence and returns fmi3Error
- * (with a log message) instead of crashing on a wrong call. Only Float64 variables exist.
+ * Every function checks its instance pointer (see cosim_core.h for what can be checked),
+ * its arguments and the calling sequence, and returns fmi3Error (with a log message)
+ * instead of crashing or returning fmi3OK on a wrong call. Only Float64 variables exist.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -19,9 +20,9 @@ static void fmi3_log(cm_instance* inst, int status, const char* category, const 
   if (env && env->log_message) env->log_message(env->environment, (fmi3Status)status, category, message);
 }
 
-#define GET_INST(c)                                \
-  cm_instance* inst = (cm_instance*)(c);           \
-  if (!cm_check_instance(inst)) return fmi3Error
+#define GET_INST(c)                         \
+  cm_instance* inst = cm_check_instance(c); \
+  if (inst == NULL) return fmi3Error
 
 #define REQUIRE(mask, fname) \
   if (cm_require_mode(inst, (mask), (fname)) != CM_OK) return fmi3Error
@@ -32,8 +33,20 @@ const char* fmi3GetVersion(void) { return fmi3Version; }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[]) {
+  size_t i;
   GET_INST(instance);
-  (void)nCategories; (void)categories;
+  if (nCategories > 0 && categories == NULL) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3SetDebugLogging: NULL categories");
+    return fmi3Error;
+  }
+  for (i = 0; i < nCategories; i++) {
+    if (categories[i] == NULL || (strcmp(categories[i], "logStatusWarning") != 0 &&
+                                  strcmp(categories[i], "logStatusError") != 0)) {
+      cm_logf(inst, CM_ERROR, "logStatusError", "fmi3SetDebugLogging: unknown log category %s",
+              categories[i] ? categories[i] : "(null)");
+      return fmi3Error;
+    }
+  }
   inst->logging_on = loggingOn ? 1 : 0;
   return fmi3OK;
 }
@@ -58,13 +71,7 @@ static cm_instance* instantiate(fmi3String instanceName, fmi3String token, fmi3B
   }
   env->environment = environment;
   env->log_message = logMessage;
-  inst->magic = CM_MAGIC;
-  strncpy(inst->name, instanceName ? instanceName : "cosim", sizeof inst->name - 1);
-  inst->is_cosim = is_cosim;
-  inst->logging_on = loggingOn ? 1 : 0;
-  inst->log = fmi3_log;
-  inst->env = env;
-  cm_defaults(inst);
+  cm_init_instance(inst, instanceName, 3, is_cosim, loggingOn ? 1 : 0, fmi3_log, env);
   return inst;
 }
 
@@ -103,9 +110,10 @@ fmi3Instance fmi3InstantiateScheduledExecution(
 }
 
 void fmi3FreeInstance(fmi3Instance instance) {
-  cm_instance* inst = (cm_instance*)instance;
-  if (!cm_check_instance(inst)) return;
+  cm_instance* inst = cm_check_instance(instance);
+  if (inst == NULL) return;
   inst->magic = 0;
+  inst->self = NULL;
   free(inst->env);
   free(inst);
 }
@@ -127,7 +135,12 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
   GET_INST(instance);
-  REQUIRE(M_RUN, "fmi3EnterEventMode");
+  if (inst->is_cosim) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "fmi3EnterEventMode: this FMU has no event mode in Co-Simulation (hasEventMode=false)");
+    return fmi3Error;
+  }
+  REQUIRE(CM_BIT(CM_MODE_EVENT) | CM_BIT(CM_MODE_CONT), "fmi3EnterEventMode");
   inst->mode = CM_MODE_EVENT;
   return fmi3OK;
 }
@@ -254,82 +267,39 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
   return unsupported(instance, "fmi3GetVariableDependencies");
 }
 
+/* ---- FMU state (cosim_core.c: validated, platform-independent serialization) ---- */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState* FMUState) {
-  cm_snapshot* s;
   GET_INST(instance);
-  if (!FMUState) return fmi3Error;
-  s = (cm_snapshot*)(*FMUState);
-  if (s == NULL) {
-    s = (cm_snapshot*)calloc(1, sizeof(cm_snapshot));
-    if (!s) return fmi3Error;
-  } else if (s->magic != CM_MAGIC) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3GetFMUState: not a state of this model");
-    return fmi3Error;
-  }
-  cm_snapshot_take(inst, s);
-  *FMUState = s;
-  return fmi3OK;
+  return (fmi3Status)cm_state_get(inst, FMUState, "fmi3GetFMUState");
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
   GET_INST(instance);
-  return (fmi3Status)cm_snapshot_restore(inst, (const cm_snapshot*)FMUState);
+  return (fmi3Status)cm_state_set(inst, FMUState, "fmi3SetFMUState");
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState* FMUState) {
   GET_INST(instance);
-  if (!FMUState) return fmi3Error;
-  if (*FMUState) {
-    ((cm_snapshot*)(*FMUState))->magic = 0;
-    free(*FMUState);
-  }
-  *FMUState = NULL;
-  return fmi3OK;
+  return (fmi3Status)cm_state_free(inst, FMUState, "fmi3FreeFMUState");
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t* size) {
   GET_INST(instance);
-  (void)FMUState;
-  if (!size) return fmi3Error;
-  *size = sizeof(cm_snapshot);
-  return fmi3OK;
+  return (fmi3Status)cm_state_serialized_size(inst, FMUState, size, "fmi3SerializedFMUStateSize");
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size) {
-  const cm_snapshot* s = (const cm_snapshot*)FMUState;
   GET_INST(instance);
-  if (!s || s->magic != CM_MAGIC || !serializedState || size < sizeof(cm_snapshot)) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3SerializeFMUState: invalid state or buffer");
-    return fmi3Error;
-  }
-  memcpy(serializedState, s, sizeof(cm_snapshot));
-  return fmi3OK;
+  return (fmi3Status)cm_state_serialize(inst, FMUState, (unsigned char*)serializedState, size,
+                                        "fmi3SerializeFMUState");
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState* FMUState) {
-  cm_snapshot tmp, *s;
   GET_INST(instance);
-  if (!serializedState || !FMUState || size != sizeof(cm_snapshot)) {
-    cm_logf(inst, CM_ERROR, "logStatusError",
-            "fmi3DeserializeFMUState: %zu bytes is not a serialized state of this model", size);
-    return fmi3Error;
-  }
-  memcpy(&tmp, serializedState, sizeof tmp);
-  if (tmp.magic != CM_MAGIC || tmp.nv != CM_NV) {
-    cm_logf(inst, CM_ERROR, "logStatusError",
-            "fmi3DeserializeFMUState: not a serialized state of this model");
-    return fmi3Error;
-  }
-  s = (cm_snapshot*)(*FMUState);
-  if (s == NULL) {
-    s = (cm_snapshot*)calloc(1, sizeof(cm_snapshot));
-    if (!s) return fmi3Error;
-  }
-  *s = tmp;
-  *FMUState = s;
-  return fmi3OK;
+  return (fmi3Status)cm_state_deserialize(inst, (const unsigned char*)serializedState, size,
+                                          FMUState, "fmi3DeserializeFMUState");
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
@@ -343,7 +313,8 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueRe
             "fmi3GetDirectionalDerivative: seed/sensitivity sizes do not match");
     return fmi3Error;
   }
-  return (fmi3Status)cm_directional(inst, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity);
+  return (fmi3Status)cm_directional(inst, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity,
+                                    "fmi3GetDirectionalDerivative");
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
@@ -409,6 +380,7 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference 
 
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
   GET_INST(instance);
+  REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN, "fmi3EvaluateDiscreteStates");
   return fmi3OK;
 }
 
@@ -462,9 +434,7 @@ fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
   GET_INST(instance);
   REQUIRE_ME("fmi3SetTime");
   REQUIRE(CM_BIT(CM_MODE_EVENT) | CM_BIT(CM_MODE_CONT), "fmi3SetTime");
-  inst->time = time;
-  inst->dirty = 1;
-  return fmi3OK;
+  return (fmi3Status)cm_set_time(inst, time, "fmi3SetTime");
 }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
@@ -472,7 +442,8 @@ fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 cont
   GET_INST(instance);
   REQUIRE_ME("fmi3SetContinuousStates");
   REQUIRE(CM_BIT(CM_MODE_CONT), "fmi3SetContinuousStates");
-  return (fmi3Status)cm_set_states(inst, continuousStates, nContinuousStates);
+  return (fmi3Status)cm_set_states(inst, continuousStates, nContinuousStates,
+                                     "fmi3SetContinuousStates");
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
@@ -480,13 +451,15 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 
   GET_INST(instance);
   REQUIRE_ME("fmi3GetContinuousStateDerivatives");
   REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN, "fmi3GetContinuousStateDerivatives");
-  return (fmi3Status)cm_get_derivatives(inst, derivatives, nContinuousStates);
+  return (fmi3Status)cm_get_derivatives(inst, derivatives, nContinuousStates,
+                                          "fmi3GetContinuousStateDerivatives");
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
                                   size_t nEventIndicators) {
   GET_INST(instance);
   (void)eventIndicators;
+  REQUIRE_ME("fmi3GetEventIndicators");
   if (nEventIndicators != 0) {
     cm_logf(inst, CM_ERROR, "logStatusError", "fmi3GetEventIndicators: the model has none");
     return fmi3Error;
@@ -499,28 +472,40 @@ fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuous
   GET_INST(instance);
   REQUIRE_ME("fmi3GetContinuousStates");
   REQUIRE(CM_BIT(CM_MODE_INIT) | M_RUN, "fmi3GetContinuousStates");
-  return (fmi3Status)cm_get_states(inst, continuousStates, nContinuousStates);
+  return (fmi3Status)cm_get_states(inst, continuousStates, nContinuousStates,
+                                     "fmi3GetContinuousStates");
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
                                              size_t nContinuousStates) {
   size_t i;
   GET_INST(instance);
-  if (nContinuousStates != (size_t)CM_NX || (nContinuousStates > 0 && !nominals)) return fmi3Error;
+  if (nContinuousStates != (size_t)CM_NX || (nContinuousStates > 0 && !nominals)) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "fmi3GetNominalsOfContinuousStates: expected %d states, got %zu", CM_NX,
+            nContinuousStates);
+    return fmi3Error;
+  }
   for (i = 0; i < nContinuousStates; i++) nominals[i] = cm_nominal_x[i];
   return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators) {
   GET_INST(instance);
-  if (!nEventIndicators) return fmi3Error;
+  if (!nEventIndicators) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3GetNumberOfEventIndicators: NULL argument");
+    return fmi3Error;
+  }
   *nEventIndicators = 0;
   return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates) {
   GET_INST(instance);
-  if (!nContinuousStates) return fmi3Error;
+  if (!nContinuousStates) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3GetNumberOfContinuousStates: NULL argument");
+    return fmi3Error;
+  }
   *nContinuousStates = CM_NX;
   return fmi3OK;
 }
@@ -556,6 +541,10 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     return fmi3Error;
   }
   REQUIRE(CM_BIT(CM_MODE_STEP), "fmi3DoStep");
+  if (!eventHandlingNeeded || !terminateSimulation || !earlyReturn || !lastSuccessfulTime) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3DoStep: NULL output argument");
+    return fmi3Error;
+  }
   status = cm_do_step(inst, currentCommunicationPoint, communicationStepSize);
   if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
   if (terminateSimulation) *terminateSimulation = fmi3False;

@@ -422,6 +422,12 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
     for (b = 0; b < nk; b++)
       if (jac_entry(inst, value_index(unknown[a]), value_index(known[b]), &e))
         s += e * dv_known[b];
+    if (!isfinite(s)) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "%s: the derivative of %s is not finite (parameters at the edge of their range?)",
+              fname, cm_names[value_index(unknown[a])]);
+      return CM_ERROR;
+    }
     dv_unknown[a] = s;
   }
   return CM_OK;

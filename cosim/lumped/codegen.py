@@ -189,6 +189,28 @@ def write_model_data(model: LumpedModel, out: Path, sizes: dict[str, int], guid:
     (out / "cm_model_data.c").write_text("\n".join(c))
 
 
+_FMI2_NO_PREFIX = "#define fmi2FullName(name) name\n"
+_FMI2_PREFIX = """#if defined(FMI2_FUNCTION_PREFIX)
+  #define fmi2Paste(a,b)     a ## b
+  #define fmi2PasteB(a,b)    fmi2Paste(a,b)
+  #define fmi2FullName(name) fmi2PasteB(FMI2_FUNCTION_PREFIX, name)
+#else
+  #define fmi2FullName(name) name
+#endif
+"""
+
+
+def restore_fmi2_function_prefix(header: str) -> str:
+    """fmpy's copy of ``fmi2Functions.h`` ignores ``FMI2_FUNCTION_PREFIX``; put back the
+    definition of the standard's header (FMI 2.0.4), so that source FMUs compiled with
+    the prefix can be linked into one program."""
+    if header.count(_FMI2_NO_PREFIX) != 1:
+        if "fmi2FullName(name) fmi2PasteB" in header:
+            return header
+        raise RuntimeError("fmi2Functions.h: unexpected definition of fmi2FullName")
+    return header.replace(_FMI2_NO_PREFIX, _FMI2_PREFIX)
+
+
 def write_sources(model: LumpedModel, out: Path, fmi_version: str) -> tuple[list[str], str]:
     """Write all C sources of the FMU into ``out``; return (C files to compile, GUID)."""
     out.mkdir(parents=True, exist_ok=True)
@@ -200,5 +222,8 @@ def write_sources(model: LumpedModel, out: Path, fmi_version: str) -> tuple[list
     for name in CORE_FILES + (API_FILE[fmi_version],):
         shutil.copyfile(C_DIR / name, out / name)
     for name in HEADERS[fmi_version]:
-        shutil.copyfile(fmi_header_dir() / name, out / name)
+        text = (fmi_header_dir() / name).read_text()
+        if name == "fmi2Functions.h":
+            text = restore_fmi2_function_prefix(text)
+        (out / name).write_text(text)
     return ["cm_model.c", "cm_model_data.c", "cosim_core.c", API_FILE[fmi_version]], guid

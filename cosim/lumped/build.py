@@ -24,6 +24,8 @@ import re
 import subprocess
 import sys
 import tempfile
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from importlib import metadata
 from pathlib import Path
 from typing import Callable
@@ -144,8 +146,10 @@ def generation_tool(model: LumpedModel, tools: dict[str, str]) -> str:
     return f"cosim {tools['cosim']} build-fmus ({route}; own FMI implementation)"
 
 
-def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[str, str]) -> Path:
-    """Build one FMU of ``model`` for ``fmi_version`` into ``out_dir``; return its path."""
+def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[str, str],
+              targets: tuple = package.TARGETS) -> Path:
+    """Build one FMU of ``model`` for ``fmi_version`` into ``out_dir`` with a binary for each
+    of ``targets`` (compiled in parallel); return its path."""
     ident = fmi_xml.model_identifier(model)
     tool = generation_tool(model, tools)
     with tempfile.TemporaryDirectory(prefix="cosim-fmu-") as tmp:
@@ -160,8 +164,12 @@ def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[s
         files["modelDescription.xml"] = xml.encode()
         for f in sorted(src.iterdir()):
             files[f"sources/{f.name}"] = f.read_bytes()
-        binary = package.compile_shared(src, c_files, ident, model.class_name)
-        files[f"binaries/{package.PLATFORM[fmi_version]}/{ident}.so"] = binary
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            built = pool.map(lambda t: package.compile_shared(src, c_files, ident,
+                                                              model.class_name, t), targets)
+            for target, binary in zip(targets, built):
+                folder = package.target_folder(target, fmi_version)
+                files[f"binaries/{folder}/{ident}{target.ext}"] = binary
     path = out_dir / f"fmi{fmi_version[0]}" / f"{ident}.fmu"
     package.write_fmu(path, files)
     return path
@@ -215,11 +223,14 @@ def check_parameter_sets(sets: dict[str, dict], models: dict[str, LumpedModel]) 
 
 
 def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
-               mo_root: Path | None = None, models: tuple[str, ...] | None = None) -> list[Path]:
+               mo_root: Path | None = None, models: tuple[str, ...] | None = None,
+               platforms: tuple[str, ...] | None = None) -> list[Path]:
     """Build every model of ``models`` into FMI 2.0 and FMI 3.0 FMUs under ``out_dir``.
 
     ``models`` defaults to the classes listed in the ``package.order`` files of
     :data:`FMU_PACKAGES` under ``mo_root`` (default: the repository's ``modelica/``).
+    ``platforms`` (FMI 3.0 platform tuples) defaults to every platform of
+    :data:`package.TARGETS` (x86_64-linux, x86_64-windows, aarch64-linux).
 
     Writes ``manifest.json`` and ``parameter_sets.json`` next to the FMUs and returns the FMU
     paths. Raises :class:`BuildError` (naming the model) if a model cannot be built.
@@ -230,22 +241,39 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
         models = discover_models(mo_root)
     out_dir.mkdir(parents=True, exist_ok=True)
     tools = tool_versions()
+    targets = tuple(t for t in package.TARGETS if platforms is None or t.name in platforms)
+    if not targets:
+        raise BuildError(f"unknown platforms {platforms}; known: "
+                         f"{[t.name for t in package.TARGETS]}")
+    for t in targets[1:]:
+        tools[f"cc {t.name}"] = package.target_compiler_version(t)
     log(f"building FMUs from {mo_root} into {out_dir} (rumoca {tools['rumoca']}, "
         f"CasADi {tools['casadi']}, {tools['cc']})")
     entries, paths, built_models = [], [], []
+    toolchains = {}
+    for t in targets:
+        version = package.target_compiler_version(t)
+        for fmi_version in FMI_VERSIONS:
+            toolchains[package.target_folder(t, fmi_version)] = version
     for class_name in models:
         model = load_model(class_name, mo_root, log)
         built_models.append(model)
         src = source_file(mo_root, class_name)
         for version in FMI_VERSIONS:
-            path = build_fmu(model, version, out_dir, tools)
+            path = build_fmu(model, version, out_dir, tools, targets)
             data = path.read_bytes()
+            with zipfile.ZipFile(path) as z:
+                binaries = [{"file": n, "platform": n.split("/")[1],
+                             "sha256": _sha256(z.read(n)),
+                             "toolchain": toolchains[n.split("/")[1]]}
+                            for n in sorted(z.namelist()) if n.startswith("binaries/")]
             entries.append({
                 "file": path.relative_to(out_dir).as_posix(),
                 "model": class_name,
                 "fmi_version": version,
                 "interfaces": ["ModelExchange", "CoSimulation"],
-                "platforms": [package.PLATFORM[version]],
+                "platforms": [b["platform"] for b in binaries],
+                "binaries": binaries,
                 "sha256": _sha256(data),
                 "route": model.route,
                 "source": src.relative_to(mo_root.parent).as_posix(),

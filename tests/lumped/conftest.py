@@ -7,12 +7,15 @@ import pytest
 
 from cosim.lumped.build import build_fmus
 
+NATIVE = ("x86_64-linux",)
+
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory) -> Path:
-    """A fresh build of every FMU (FMI 2.0 and 3.0) from the current Modelica sources."""
+    """A fresh build of every FMU (FMI 2.0 and 3.0) from the current Modelica sources, with
+    the native binary only (the cross-compiled ones are tested on the shipped fmus/)."""
     out = tmp_path_factory.mktemp("fmus")
-    build_fmus(out, log=lambda msg: None)
+    build_fmus(out, log=lambda msg: None, platforms=NATIVE)
     return out
 
 

@@ -14,6 +14,7 @@ from cosim.lumped import parameter_sets
 from cosim.lumped.build import MODELS, build_fmus
 from cosim.lumped.errors import BuildError
 from cosim.lumped.runner import FMUInstance
+from tests.lumped.conftest import NATIVE
 
 DATA = Path(__file__).parent / "data"
 
@@ -34,7 +35,7 @@ def test_manifest_lists_every_fmu_with_hash_tools_and_source(fmu_dir):
 
 
 def test_build_is_reproducible(fmu_dir, tmp_path):
-    build_fmus(tmp_path, log=lambda m: None)
+    build_fmus(tmp_path, log=lambda m: None, platforms=NATIVE)
     for f in sorted(fmu_dir.rglob("*")):
         if f.is_file():
             assert (tmp_path / f.relative_to(fmu_dir)).read_bytes() == f.read_bytes(), f.name
@@ -96,7 +97,7 @@ def test_fallback_route_gives_the_same_fmu_behaviour(fmu_path, tmp_path, monkeyp
 
     messages = []
     monkeypatch.setattr(build_mod, "translate", failing)
-    build_fmus(tmp_path, log=messages.append, models=("Cosim.Organs.Liver",))
+    build_fmus(tmp_path, log=messages.append, models=("Cosim.Organs.Liver",), platforms=NATIVE)
     manifest = json.loads((tmp_path / "manifest.json").read_text())
     assert {e["route"] for e in manifest["fmus"]} == {"casadi-fallback"}
     assert any("using the CasADi model built in Python" in m for m in messages)
@@ -138,7 +139,8 @@ def test_openmodelica_route_is_used_when_omc_is_on_path(tmp_path, monkeypatch):
     fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
     monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
     monkeypatch.delenv("COSIM_USE_OMC", raising=False)
-    build_fmus(tmp_path / "out", log=lambda m: None, models=("Cosim.Terminals.Resistance",))
+    build_fmus(tmp_path / "out", log=lambda m: None, models=("Cosim.Terminals.Resistance",),
+               platforms=NATIVE)
     manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
     omc_entries = [e for e in manifest["fmus"] if e["route"] == "openmodelica"]
     assert [e["file"] for e in omc_entries] == ["omc/fmi2/Cosim_Terminals_Resistance.fmu"]

@@ -33,7 +33,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-from . import codegen, fmi_xml, omc, package
+from . import codegen, fmi_xml, fmu_docs, omc, package
 from .errors import BuildError
 from .fallback import FALLBACKS
 from .model import LumpedModel
@@ -147,7 +147,7 @@ def generation_tool(model: LumpedModel, tools: dict[str, str]) -> str:
 
 
 def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[str, str],
-              targets: tuple = package.TARGETS) -> Path:
+              targets: tuple = package.TARGETS, sets: dict[str, dict] | None = None) -> Path:
     """Build one FMU of ``model`` for ``fmi_version`` into ``out_dir`` with a binary for each
     of ``targets`` (compiled in parallel); return its path."""
     ident = fmi_xml.model_identifier(model)
@@ -170,6 +170,14 @@ def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[s
             for target, binary in zip(targets, built):
                 folder = package.target_folder(target, fmi_version)
                 files[f"binaries/{folder}/{ident}{target.ext}"] = binary
+        header = (src / ("fmi2Functions.h" if fmi_version == "2.0" else "fmi3Functions.h")).read_text()
+        files.update(fmu_docs.license_files(header))
+        lay = fmi_xml._Layout(model)
+        page = fmu_docs.index_html(model, fmi_version, guid, lay.rows, lay.nominal, sets or {},
+                                   sorted(n for n in files if n.startswith("binaries/"))).encode()
+        files["documentation/index.html"] = page
+        if fmi_version == "2.0":
+            files["documentation/_main.html"] = page  # the FMI 2.0 entry point
     path = out_dir / f"fmi{fmi_version[0]}" / f"{ident}.fmu"
     package.write_fmu(path, files)
     return path
@@ -255,12 +263,13 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
         version = package.target_compiler_version(t)
         for fmi_version in FMI_VERSIONS:
             toolchains[package.target_folder(t, fmi_version)] = version
+    sets = parameter_sets(mo_root)
     for class_name in models:
         model = load_model(class_name, mo_root, log)
         built_models.append(model)
         src = source_file(mo_root, class_name)
         for version in FMI_VERSIONS:
-            path = build_fmu(model, version, out_dir, tools, targets)
+            path = build_fmu(model, version, out_dir, tools, targets, sets)
             data = path.read_bytes()
             with zipfile.ZipFile(path) as z:
                 binaries = [{"file": n, "platform": n.split("/")[1],
@@ -302,7 +311,6 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
                 "source_sha256": _sha256(src.read_bytes()), "notes": [tools["openmodelica"]],
             })
             log(f"  {class_name} -> {path} (FMI 2.0, OpenModelica)")
-    sets = parameter_sets(mo_root)
     check_parameter_sets(sets, {m.class_name: m for m in built_models})
     (out_dir / "parameter_sets.json").write_text(json.dumps(sets, indent=2, sort_keys=True) + "\n")
     manifest = {

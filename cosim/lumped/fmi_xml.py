@@ -12,6 +12,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from .codegen import nominal_states
+from .fmu_docs import nominal_value
 from .model import LumpedModel, Variable
 from .units import DISPLAY_UNITS, base_exponents
 
@@ -58,6 +60,8 @@ class _Layout:
             rows.append((d, vr, "derivative"))
             vr += 1
         self.rows = rows
+        state_nominal = dict(zip((v.name for v in model.states), nominal_states(model)))
+        self.nominal = {v.name: nominal_value(v, k, state_nominal) for v, _, k in rows}
         self.input_vrs = [r for _, r, k in rows if k == "input"]
         self.states_vrs = [r for _, r, k in rows if k == "state"]
         self.deriv_vrs = [r for _, r, k in rows if k == "derivative"]
@@ -160,8 +164,8 @@ def model_description_fmi2(model: LumpedModel, guid: str, tool: str, version: st
         if kind in ("parameter", "input"):
             real.update(min=_num(v.min) if v.min is not None else None,
                         max=_num(v.max) if v.max is not None else None)
-        if v.nominal is not None:
-            real["nominal"] = _num(v.nominal)
+        if lay.nominal[v.name] is not None:
+            real["nominal"] = _num(lay.nominal[v.name])
         if kind in ("parameter", "input"):
             real["start"] = _num(v.start)
         if kind == "derivative":
@@ -224,8 +228,8 @@ def model_description_fmi3(model: LumpedModel, guid: str, tool: str, version: st
         if kind in ("parameter", "input"):
             kw.update(min=_num(v.min) if v.min is not None else None,
                       max=_num(v.max) if v.max is not None else None)
-        if v.nominal is not None:
-            kw["nominal"] = _num(v.nominal)
+        if lay.nominal[v.name] is not None:
+            kw["nominal"] = _num(lay.nominal[v.name])
         if kind in ("parameter", "input"):
             kw["start"] = _num(v.start)
         if kind == "derivative":

@@ -216,7 +216,9 @@ def test_nominal_documentation_and_licences(fmu_path, model, version, tmp_path):
         me = FMU2Model(guid=md.guid, unzipDirectory=extract(str(path), unzipdir=str(tmp_path / "me")),
                        modelIdentifier=md.modelExchange.modelIdentifier)
         me.instantiate()
-        assert list(me.getNominalsOfContinuousStates()) == [float(v.nominal) for v in states]
+        nominals = (ctypes.c_double * len(states))()
+        assert me.getNominalsOfContinuousStates(nominals, len(states)) == 0
+        assert list(nominals) == [float(v.nominal) for v in states]
         me.freeInstance()
     names = set(zipfile.ZipFile(path).namelist())
     for f in ("documentation/index.html", "documentation/licenses/license.txt",

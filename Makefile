@@ -6,7 +6,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-CROSS_PKGS := gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64
+CROSS_PKGS := gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64 \
+              cmake g++
 
 .PHONY: setup run test bench fmus clean
 
@@ -19,7 +20,8 @@ $(STAMP): pyproject.toml
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq gcc libtbb12 >/dev/null; }
 	@# cross compilers of the FMUs' Windows and aarch64 binaries, and wine / qemu-user to run
-	@# them in the tests (about 2.5 min of apt-get on a fresh machine)
+	@# them in the tests, cmake and g++ for the test of fmpy's source build (about 2.5 min of
+	@# apt-get on a fresh machine)
 	@dpkg -s $(CROSS_PKGS) >/dev/null 2>&1 || { \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq \

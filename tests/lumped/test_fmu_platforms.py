@@ -114,3 +114,29 @@ def test_windows_and_aarch64_binaries_run_identically_and_restore_a_linux_state(
     qemu = [_tool("qemu-aarch64"), "-L", "/usr/aarch64-linux-gnu"]
     assert _run([*qemu, str(arm_exe), str(arm), guid]) == ref
     assert _run([*qemu, str(arm_exe), str(arm), guid, "load", str(state)]) == ref[100:]
+
+
+def test_fmpy_builds_a_binary_from_the_sources_given_an_absolute_path(tmp_path):
+    """fmpy's CMake build of the sources: "No SOURCES given to target" with a relative
+    directory (fmpy 0.3.32), works with an absolute one; the result runs."""
+    from fmpy.build import build_platform_binary
+    from fmpy.fmi3 import FMU3Slave
+
+    path = fmu_file("Cosim.Terminals.Resistance", "3.0")
+    unzip = tmp_path / "fmu"
+    with zipfile.ZipFile(path) as z:
+        z.extractall(unzip)
+    shutil.rmtree(unzip / "binaries")
+    build_platform_binary(str(unzip.resolve()))
+    md = read_model_description(str(path))
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=str(unzip),
+                    modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate(logMessage=lambda *a: None)
+    fmu.enterInitializationMode(startTime=0.0)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setFloat64([vr["Q_in"]], [2e-6])
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 1e-3)
+    assert fmu.getFloat64([vr["P_in"]]) == [200.0]  # R = 1e8 Pa.s/m3
+    fmu.terminate()
+    fmu.freeInstance()

@@ -40,6 +40,9 @@ static fmi3Instance make(int cs) {
 
 /* a pointer that is not an instance of this FMU (or NULL) */
 static void* bad_pointer(void) {
+#ifdef FUZZ_NULL_POINTERS_ONLY /* to survey an FMU that crashes on foreign pointers */
+  return NULL;
+#endif
   switch (rnd() % 5u) {
     case 0: return NULL;
     case 1: return (void*)(uintptr_t)0x10;

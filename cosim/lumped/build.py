@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
 import re
 import subprocess
@@ -237,8 +238,9 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
 
     ``models`` defaults to the classes listed in the ``package.order`` files of
     :data:`FMU_PACKAGES` under ``mo_root`` (default: the repository's ``modelica/``).
-    ``platforms`` (FMI 3.0 platform tuples) defaults to every platform of
-    :data:`package.TARGETS` (x86_64-linux, x86_64-windows, aarch64-linux).
+    ``platforms`` (FMI 3.0 platform tuples) defaults to the comma-separated list in
+    ``$COSIM_FMU_PLATFORMS`` if set, else every platform of :data:`package.TARGETS`
+    (x86_64-linux, x86_64-windows, aarch64-linux).
 
     Writes ``manifest.json`` and ``parameter_sets.json`` next to the FMUs and returns the FMU
     paths. Raises :class:`BuildError` (naming the model) if a model cannot be built.
@@ -249,6 +251,8 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
         models = discover_models(mo_root)
     out_dir.mkdir(parents=True, exist_ok=True)
     tools = tool_versions()
+    if platforms is None and os.environ.get("COSIM_FMU_PLATFORMS"):
+        platforms = tuple(p.strip() for p in os.environ["COSIM_FMU_PLATFORMS"].split(","))
     targets = tuple(t for t in package.TARGETS if platforms is None or t.name in platforms)
     if not targets:
         raise BuildError(f"unknown platforms {platforms}; known: "

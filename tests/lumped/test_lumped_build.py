@@ -157,13 +157,17 @@ def test_cli_build_fmus(tmp_path):
     import subprocess
     import sys
 
+    import os
+
     proc = subprocess.run([sys.executable, "-c", "import sys; from cosim.cli import main; "
                            "sys.exit(main(['build-fmus', '--out', sys.argv[1]]))", str(tmp_path)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "COSIM_FMU_PLATFORMS": ",".join(NATIVE)})
     assert proc.returncode == 0, proc.stderr
     manifest = json.loads((tmp_path / "manifest.json").read_text())
     assert len(manifest["fmus"]) == 2 * len(MODELS)
     assert all((tmp_path / e["file"]).is_file() for e in manifest["fmus"])
+    assert {p for e in manifest["fmus"] for p in e["platforms"]} == {"linux64", "x86_64-linux"}
 
 
 def test_parameter_sets_are_checked_against_their_model():

@@ -541,10 +541,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     return fmi3Error;
   }
   REQUIRE(CM_BIT(CM_MODE_STEP), "fmi3DoStep");
-  if (!eventHandlingNeeded || !terminateSimulation || !earlyReturn || !lastSuccessfulTime) {
-    cm_logf(inst, CM_ERROR, "logStatusError", "fmi3DoStep: NULL output argument");
-    return fmi3Error;
-  }
+  /* NULL output arguments are tolerated (not written), as before: a master that does not
+   * read them may pass NULL */
   status = cm_do_step(inst, currentCommunicationPoint, communicationStepSize);
   if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
   if (terminateSimulation) *terminateSimulation = fmi3False;

@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
         fmi3Boolean ev, term, early;
         fmi3Float64 last;
         int nul = chance(5);
-        CHECK(fn, "fmi3DoStep", inv || nul,
+        CHECK(fn, "fmi3DoStep", inv,
               fmi3DoStep(c, t, h, fmi3True, &ev, nul ? NULL : &term, &early, &last));
         if (st == 0 && !bad) S->time = t + h;
         break;

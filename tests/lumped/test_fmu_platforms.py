@@ -1,7 +1,8 @@
 """The shipped FMUs carry binaries for x86_64-linux, x86_64-windows and aarch64-linux: each
 depends on system libraries only (x86_64-linux: no glibc symbol above 2.17); the Windows
 DLL runs under wine and the aarch64 library under qemu-user with results identical bit for
-bit to the native ones; a state serialized on Linux restores on Windows and on aarch64."""
+bit to the native ones (the stiff RCR, FMI 2.0 and 3.0, tests/lumped/data/drivers/load_fmi*.c);
+a state serialized on Linux restores on Windows and on aarch64."""
 from __future__ import annotations
 
 import json
@@ -80,15 +81,22 @@ def _run(cmd, **kw):
     return [line for line in proc.stdout.splitlines() if re.fullmatch(r"[0-9a-f]{16}", line)]
 
 
-def test_windows_and_aarch64_binaries_run_identically_and_restore_a_linux_state(tmp_path):
+@pytest.fixture(scope="module")
+def wine_prefix(tmp_path_factory):
+    """One wine prefix for the module (creating one takes about 15 s)."""
+    return tmp_path_factory.mktemp("wine")
+
+
+@pytest.mark.parametrize("version", ("2.0", "3.0"))
+def test_windows_and_aarch64_binaries_run_identically_and_restore_a_linux_state(
+        tmp_path, wine_prefix, version):
     model = "Cosim.Terminals.RCR"
-    guid = read_model_description(str(fmu_file(model, "2.0"))).guid
-    linux, win, arm = (_binary(tmp_path, model, "2.0", f) for f in FOLDERS["2.0"])
-    include = ["-I", str(tmp_path / "inc")]
-    with zipfile.ZipFile(fmu_file(model, "2.0")) as z:
+    guid = read_model_description(str(fmu_file(model, version))).guid
+    linux, win, arm = (_binary(tmp_path, model, version, f) for f in FOLDERS[version])
+    with zipfile.ZipFile(fmu_file(model, version)) as z:
         z.extractall(tmp_path / "fmu")
     include = ["-I", str(tmp_path / "fmu" / "sources")]
-    src = str(DRIVERS / "load_fmi2.c")
+    src = str(DRIVERS / f"load_fmi{version[0]}.c")
     native = tmp_path / "load"
     subprocess.run([shutil.which("cc") or "gcc", "-std=c99", *include, src, "-o", str(native),
                     "-ldl", "-lm"], check=True)
@@ -103,7 +111,7 @@ def test_windows_and_aarch64_binaries_run_identically_and_restore_a_linux_state(
     wine = shutil.which("wine64") or shutil.which("wine") or "/usr/lib/wine/wine64"
     if not Path(wine).exists():
         pytest.fail("wine is missing: the set-up (`make setup`) installs wine64 with apt-get")
-    env = {"WINEPREFIX": str(tmp_path / "wine"), "WINEDEBUG": "-all", "HOME": str(tmp_path),
+    env = {"WINEPREFIX": str(wine_prefix), "WINEDEBUG": "-all", "HOME": str(tmp_path),
            "PATH": "/usr/bin:/bin"}
     assert _run([wine, str(exe), str(win), guid], env=env) == ref
     assert _run([wine, str(exe), str(win), guid, "load", "Z:" + str(state)], env=env) == ref[100:]

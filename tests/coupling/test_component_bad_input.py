@@ -75,15 +75,18 @@ def _rewrite(src, dst, rename=None, extra=None):
             if name:
                 zout.writestr(name, zin.read(item.filename))
         for name, data in (extra or {}).items():
-            zout.writestr(name, data)
+            if name not in zout.namelist():
+                zout.writestr(name, data)
 
 
 def test_no_binary_for_this_platform_lists_the_ones_it_has(tmp_path):
+    # an FMU that ships Windows (and maybe other) binaries but none for x86-64 Linux
     _rewrite(RCR_FMU, tmp_path / "win.fmu",
-             rename=lambda n: n.replace("binaries/linux64/", "binaries/win64/").replace(".so", ".dll"))
+             rename=lambda n: None if n.startswith("binaries/linux64/") else n,
+             extra={"binaries/win64/Cosim_Terminals_RCR.dll": b"MZ"})
     msg = _fails(tmp_path, "no binary for this platform", outlet="{type: component, component: r}",
                  components="r: {fmu: win.fmu}")
-    assert "win64" in msg
+    assert "win64" in msg and "linux64" in msg
 
 
 @pytest.mark.parametrize("bad", ["../evil.txt", "/etc/evil.txt", "binaries/../../evil.txt"])

@@ -354,22 +354,21 @@ class PythonMaster:
             values[comp.name] = vals
         return values
 
-    def _evaluate(self, A, Q, tau, t_n, k_values):
-        from cosim.numerics.stepper import evaluate
+    def _call(self, kernel, A, Q, tau, t_n, k_values):
+        """A compiled phase (evaluate: L(U); vessel_ends: the end states) on (A, Q)."""
         s = self.s
-        st, v, where, rate = evaluate(A, Q, s.layout, s.ends, k_values, tau, t_n, s.scheme,
-                                      s.work, s.ports)
+        st, v, where, _ = kernel(A, Q, s.layout, s.ends, k_values, tau, t_n, s.scheme, s.work,
+                                 s.ports)
         if st != codes.OK:
             s._raise(st, v, where, math.nan)
-        return rate
+
+    def _evaluate(self, A, Q, tau, t_n, k_values):
+        from cosim.numerics.stepper import evaluate
+        self._call(evaluate, A, Q, tau, t_n, k_values)
 
     def _end_states(self, A, Q, tau, t_n, k_values):
         from cosim.numerics.stepper import vessel_ends
-        s = self.s
-        st, v, where, _ = vessel_ends(A, Q, s.layout, s.ends, k_values, tau, t_n, s.scheme,
-                                      s.work, s.ports)
-        if st != codes.OK:
-            s._raise(st, v, where, math.nan)
+        self._call(vessel_ends, A, Q, tau, t_n, k_values)
 
     def _port_input(self, e, kind):
         from cosim.physics.tube_laws import pressure

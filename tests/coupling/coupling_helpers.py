@@ -1,6 +1,8 @@
 """Small vessels with FMU or native terminals, shared by the co-simulation tests."""
 
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 from cosim.boundary_conditions import RCR, Flow, PeriodicTable
@@ -35,3 +37,12 @@ def cca_solver(outlet, *, order=2, dt=None, dx=2e-3, interface="implicit", cfl=N
 
 def native_rcr():
     return RCR(**RCR_CCA)
+
+
+def build_pythonfmu(script: str, out: Path, *, state: bool = True) -> Path:
+    """Build the test FMU ``tests/coupling/data/<script>.py`` with pythonfmu into ``out``."""
+    cmd = [sys.executable, "-m", "pythonfmu", "build", "-f",
+           str(Path(__file__).parent / "data" / f"{script}.py"), "--no-external-tool",
+           "-d", str(out)] + (["--handle-state"] if state else [])
+    subprocess.run(cmd, check=True, capture_output=True)
+    return out / f"{script}.fmu"

@@ -3,8 +3,6 @@ while stepping, an error naming the FMU, the call, the time and its log, with wh
 until then kept)."""
 
 import shutil
-import subprocess
-import sys
 import zipfile
 from pathlib import Path
 
@@ -16,9 +14,8 @@ from cosim.master import ComponentError
 from cosim.observers import Probe, StopAtTime
 from cosim.run import run
 
-from coupling_helpers import REPO, cca_solver, rcr_port
+from coupling_helpers import REPO, build_pythonfmu, cca_solver, rcr_port
 
-DATA = Path(__file__).parent / "data"
 RCR_FMU = REPO / "fmus" / "fmi2" / "Cosim_Terminals_RCR.fmu"
 
 BASE = """
@@ -160,25 +157,18 @@ def test_an_implicit_interface_needs_rollback(tmp_path):
     """An FMU that cannot get and set its state is refused for the implicit interface (and
     runs with the lagged one)."""
     pytest.importorskip("pythonfmu")
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f",
-                    str(DATA / "ThirdPartyRCR.py"), "--no-external-tool", "-d", str(tmp_path)],
-                   check=True, capture_output=True)
-    s = cca_solver(rcr_port(path=tmp_path / "ThirdPartyRCR.fmu", name="nostate"))
+    fmu = build_pythonfmu("ThirdPartyRCR", tmp_path, state=False)
+    s = cca_solver(rcr_port(path=fmu, name="nostate"))
     with pytest.raises(InputError, match="get and set their state.*nostate"):
         s.advance(1)
-    s = cca_solver(rcr_port(path=tmp_path / "ThirdPartyRCR.fmu", name="nostate"),
-                   interface="lagged")
+    s = cca_solver(rcr_port(path=fmu, name="nostate"), interface="lagged")
     s.advance(10)
 
 
 @pytest.fixture(scope="module")
 def failing_fmu(tmp_path_factory):
     pytest.importorskip("pythonfmu")
-    out = tmp_path_factory.mktemp("failing")
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f",
-                    str(DATA / "FailingRCR.py"), "--no-external-tool", "--handle-state",
-                    "-d", str(out)], check=True, capture_output=True)
-    return out / "FailingRCR.fmu"
+    return build_pythonfmu("FailingRCR", tmp_path_factory.mktemp("failing"))
 
 
 def test_an_fmu_that_fails_during_a_step_is_named_with_its_call_time_and_log(failing_fmu):

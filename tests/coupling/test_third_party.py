@@ -2,9 +2,6 @@
 directional derivatives) in place of cosim's own, from Python and from a scenario file."""
 
 import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,19 +11,14 @@ from cosim.errors import InputError
 from cosim.observers import StopAfterCycles
 from cosim.run import run
 
-from coupling_helpers import REPO, RCR_CCA, cca_solver, native_rcr, rcr_port
+from coupling_helpers import REPO, RCR_CCA, build_pythonfmu, cca_solver, native_rcr, rcr_port
 
 pytest.importorskip("pythonfmu")
-DATA = Path(__file__).parent / "data"
 
 
 @pytest.fixture(scope="module")
 def third_party_fmu(tmp_path_factory):
-    out = tmp_path_factory.mktemp("pythonfmu")
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f",
-                    str(DATA / "ThirdPartyRCR.py"), "--no-external-tool", "--handle-state",
-                    "-d", str(out)], check=True, capture_output=True)
-    return out / "ThirdPartyRCR.fmu"
+    return build_pythonfmu("ThirdPartyRCR", tmp_path_factory.mktemp("pythonfmu"))
 
 
 def test_pythonfmu_rcr_gives_the_native_waveforms(third_party_fmu):

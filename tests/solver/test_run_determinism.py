@@ -45,3 +45,21 @@ def test_results_do_not_depend_on_the_wall_time_pieces():
         if r1.components is not None:
             np.testing.assert_array_equal(r1.components.values("rcr.P_in"),
                                           r2.components.values("rcr.P_in"))
+
+
+def test_a_scenario_makes_new_run_objects_for_every_run():
+    """One scenario, two runs: each has its own stopping rule (the second does not inherit the
+    first one's history and verdict) and the notes do not pile up."""
+    from cosim import scenario
+    scen = scenario.load(REPO / "scenarios" / "openbf" / "boileau2015" / "cca" / "cca.yaml")
+    reports, notes = [], []
+    for _ in range(2):
+        s = scen.solver(terminals="native")
+        stop = scen.stop
+        res = run(s, probes=scen.probes(), stop=stop, sample_interval=scen.sample_interval,
+                  period=scen.period)
+        reports.append((res.stop.reason, res.stop.report()["periodic_state_reached"]))
+        notes.append(list(scen.notes))
+    assert reports[0] == reports[1] and reports[0][1] is True
+    assert notes[0] == notes[1]
+    assert scen.stop is not scen.stop

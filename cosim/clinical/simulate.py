@@ -1,0 +1,147 @@
+"""The one place where the clinical pipeline runs the 1-D network: :func:`simulate_network`.
+
+Everything above this module describes a network as a :class:`Layout` (vessels between named
+nodes, each vessel's reference area and stiffness) plus the end conditions, and gets back the
+last periodic cycle at the probes. The co-simulation master can later be routed through here
+without touching the algorithms.
+
+A run starts from the mean-flow steady state (:mod:`cosim.initial_state`) and stops at a
+periodic state (``max |P_k - P_k-1| / pulse pressure <= tolerance`` between consecutive cycles
+at every probe, :class:`~cosim.observers.PeriodicState`; ERRATA item 8), never after a fixed
+number of cycles: a run that does not become periodic within ``max_cycles`` is an error.
+The sampling interval is the largest divisor of the period not above ``sample_interval``.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosim.boundary_conditions import RCR, EndCondition
+from cosim.errors import NumericalError
+from cosim.initial_state import apply_mean_flow_state
+from cosim.network import Network
+from cosim.observers import PeriodicState, Probe
+from cosim.physics.blood import Blood
+from cosim.run import run
+from cosim.solver import NetworkSolver
+from cosim.vessel import Vessel
+
+
+COUNTER = {"runs": 0, "setup_s": 0.0, "wall_s": 0.0}
+"""Simulations run in this process, their set-up time (network, solver, warm start) and total
+wall time [s]: the per-simulation overhead figures of the benchmark."""
+
+
+class PeriodicOrStalled(PeriodicState):
+    """:class:`~cosim.observers.PeriodicState` that also gives up early on a run that is not
+    approaching a periodic state: after ``stall_cycles`` cycles with a change above
+    ``stall_change`` (e.g. a choked or oscillating network), instead of running to
+    ``max_cycles``."""
+
+    stall_cycles: int = 6
+    stall_change: float = 0.3
+
+    def check(self, t, series):
+        done = super().check(t, series)
+        h = self.history
+        if not done and len(h) + 1 >= self.stall_cycles and min(h[-3:]) > self.stall_change:
+            self.reason = f"not approaching a periodic state (change {h[-1]:.3g})"
+            return True
+        return done
+
+
+@dataclass(frozen=True)
+class VesselLayout:
+    """A vessel from node ``start`` to node ``end``: length [m], reference area A0 [m^2],
+    stiffness beta [Pa/m] of ``p = P0 + beta (sqrt(A) - sqrt(A0))``, reference pressure P0 [Pa]."""
+
+    name: str
+    start: str
+    end: str
+    length: float
+    A0: float
+    beta: float
+    P0: float = 1.0e4
+
+
+@dataclass(frozen=True)
+class Layout:
+    vessels: tuple[VesselLayout, ...]
+    probes: tuple[tuple[str, str, float], ...]     # (name, vessel, x / length)
+
+
+@dataclass
+class Simulation:
+    """Last periodic cycle at each probe: ``t`` [s] from 0 to T and ``A``, ``Q``, ``u``, ``P``
+    (SI) per probe name; cycles run, the final cycle-to-cycle change, wall time [s]."""
+
+    t: np.ndarray
+    data: dict
+    cycles: int
+    change: float
+    wall: float
+    setup_wall: float
+    final: dict | None = None     # state at the end: cell pressures and flows, capacitor pressures
+
+
+    def mean(self, probe: str, q: str) -> float:
+        """Time average over the last cycle (trapezoid on the closed cycle)."""
+        y = self.data[probe][q]
+        return float(np.trapezoid(y, self.t) / (self.t[-1] - self.t[0]))
+
+
+def simulate_network(layout: Layout, conditions: dict[str, EndCondition], blood: Blood,
+                     period: float, *, dx: float = 5e-3, tolerance: float = 1e-3,
+                     max_cycles: int = 60, sample_interval: float = 1e-3,
+                     order: int = 2, start: dict | None = None) -> Simulation:
+    """Run the network to its periodic state; see the module docstring. ``conditions`` maps
+    each free node to its end condition. ``start`` (a previous run's :attr:`Simulation.final`
+    of the same layout, e.g. with another ``beta``) continues from that run's pressures, flows
+    and capacitor pressures instead of the mean-flow state: the periodic state of a network
+    with RCR ends does not depend on the start, only the number of cycles to reach it does.
+    Raises NumericalError on failure or when no periodic state is reached."""
+    t0 = time.perf_counter()
+    vessels = [Vessel.artery(v.name, v.length, min(dx, v.length), v.A0, v.beta, P0=v.P0)
+               for v in layout.vessels]
+    if start is not None:
+        conditions = {node: (RCR(c.R_p, c.R_d, c.C, c.P_out, start["P_C"][node])
+                             if isinstance(c, RCR) and node in start["P_C"] else c)
+                      for node, c in conditions.items()}
+    net = Network.from_nodes(vessels, [(v.start, v.end) for v in layout.vessels], conditions)
+    if start is not None:
+        solver = NetworkSolver(net, blood, order=order, limiter="mc",
+                               initial_pressure=start["P"], initial_flow=start["Q"])
+    else:
+        solver = NetworkSolver(net, blood, order=order, limiter="mc")
+        apply_mean_flow_state(solver, period)
+    per = max(1, int(np.ceil(period / sample_interval - 1e-9)))
+    interval = period / per
+    names = {v.name: v for v in layout.vessels}
+    probes = [Probe(n, names[v].length * frac, v) for n, v, frac in layout.probes]
+    stop = PeriodicOrStalled(period, tolerance, max_cycles)
+    setup = time.perf_counter() - t0
+    COUNTER["runs"] += 1
+    COUNTER["setup_s"] += setup
+    res = run(solver, probes=probes, stop=stop, sample_interval=interval, period=period)
+    if not stop.converged:
+        raise NumericalError(f"no periodic state: {stop.reason}",
+                             vessel=layout.vessels[0].name, time=solver.t)
+    sl = res.last_cycle()
+    t = res.series.t[sl]
+    data = {}
+    for p in probes:
+        d = res.probe(p.name)
+        data[p.name] = {q: np.array(d[q][sl]) for q in ("A", "Q", "u", "P")}
+    wall = time.perf_counter() - t0
+    COUNTER["wall_s"] += wall
+    final = {"P": np.concatenate([v.law.pressure(solver.A[solver.cells(i)])
+                                  for i, v in enumerate(vessels)]),
+             "Q": solver.Q.copy(), "P_C": {}}
+    for (i, side), c in net.conditions.items():
+        if isinstance(c, RCR):
+            node = net.nodes[i][side]
+            final["P_C"][node] = solver.capacitor_pressure(i, side)
+    return Simulation(t - t[0], data, int(round(t[-1] / period)), float(stop.history[-1]),
+                      wall, setup, final)

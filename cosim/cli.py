@@ -3,6 +3,7 @@
     cosim run SCENARIO --out DIR      run a scenario file, write waveforms, summary and plots
     cosim build-fmus [--out DIR]      build the 0-D organ-model FMUs from modelica/
     cosim benchmark [--quick]         print speed figures, one per line: 'name: value unit'
+    cosim calibrate COHORT --out DIR  the paper's Algorithms 1-3 over a cohort (resumable)
 
 User errors (bad input) and numerical failures print one message, no traceback, and exit with
 status 2 and 1 respectively.
@@ -123,6 +124,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("build-fmus", help="build the organ-model FMUs from modelica/")
     p.add_argument("--out", default=str(REPO / "fmus"), help="output folder (default: fmus/)")
     p.set_defaults(func=cmd_build_fmus)
+    from cosim.clinical.cli import add_parser as add_calibrate
+    add_calibrate(sub)
     p = sub.add_parser("benchmark", help="print speed figures")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.set_defaults(func=cmd_benchmark)

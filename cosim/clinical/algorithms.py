@@ -169,20 +169,33 @@ class ResistanceEstimate:
     sims: dict = field(default_factory=dict)
 
 
-def rcr_resistances(subject, beta: float, cfg: Config) -> ResistanceEstimate:
-    """Algorithm 1, second part: ``R_tot = P / Q`` at the distal ends, averaged over segments."""
+def rcr_resistances(subject, beta: float, cfg: Config, *, rule: str = "paper",
+                    outlet: dict | None = None) -> ResistanceEstimate:
+    """Algorithm 1, second part, averaged over both segments.
+
+    ``rule="paper"``: ``R_tot = P_distal / Q`` with the distal RCRs at ``R_tot0`` (as printed).
+    ``rule="cuff"`` (identifiable chain): the distal pressure is the cuff MAP less the
+    simulated mean drop from the brachial to the radial site, ``R_tot = (MAP - (P_prox -
+    P_distal)) / Q``; with the RCRs at ``outlet[segment]`` (default ``R_tot0``). The printed
+    rule takes the distal pressure that the assumed ``R_tot0`` produces, which is the cuff
+    pressure at the radial end only if the arm had no pressure drop.
+    """
     per, sims, R = {}, {}, []
+    MAP = mean_pressure(subject, cfg)
     for prox, dist in SEGMENTS:
-        sim = simulate_arm(subject, prox, dist, beta, initial_total_resistance(subject, dist, cfg),
-                           cfg)
+        seg = f"{prox}-{dist}"
+        R_out = (outlet or {}).get(seg) or initial_total_resistance(subject, dist, cfg)
+        sim = simulate_arm(subject, prox, dist, beta, R_out, cfg)
         P = sim.mean("distal", "P") - cfg.P_venous
+        if rule == "cuff":
+            P = MAP - (sim.mean("proximal", "P") - sim.mean("distal", "P")) - cfg.P_venous
         Q = subject[f"{dist}.Q"]
-        per[f"{prox}-{dist}"] = (P, Q, P / Q)
-        sims[f"{prox}-{dist}"] = sim
+        per[seg] = (P, Q, P / Q)
+        sims[seg] = sim
         R.append(P / Q)
     R_tot = float(np.mean(R))
     map_sd = cfg.map_sd * (1 if subject.mean_pressure is not None else 2)
-    rel = math.hypot(cfg.flow_cv / math.sqrt(len(R)), map_sd / mean_pressure(subject, cfg))
+    rel = math.hypot(cfg.flow_cv / math.sqrt(len(R)), map_sd / MAP)
     return ResistanceEstimate(R_tot, cfg.R_p_fraction * R_tot, (1 - cfg.R_p_fraction) * R_tot,
                               R_tot * rel, per, sims)
 

@@ -25,8 +25,9 @@ from .config import Config
 from .estimator import estimate_beta, initial_beta
 
 
-def _chain(subject, beta: float, cfg: Config) -> dict:
-    rcr = alg.rcr_resistances(subject, beta, cfg)
+def _chain(subject, beta: float, cfg: Config, rule: str = "paper",
+           outlet: dict | None = None) -> dict:
+    rcr = alg.rcr_resistances(subject, beta, cfg, rule=rule, outlet=outlet)
     liver = alg.liver_resistances(subject, beta, rcr.R_p, rcr.R_d, cfg)
     val, run = alg.venous_return(subject, liver, cfg)
     sims = {"arm_" + k: s for k, s in rcr.sims.items()}
@@ -75,20 +76,32 @@ def _paper_chain(subject, cfg: Config, notes: list) -> dict:
 
 
 def _identifiable_chain(subject, cfg: Config, notes: list, ptt, u_dist, u_sd) -> dict | None:
-    ests = {}
+    ests, outlet = {}, {}
+    MAP = alg.mean_pressure(subject, cfg)
     for prox, dist in alg.SEGMENTS:
         seg = f"{prox}-{dist}"
-        R0 = alg.initial_total_resistance(subject, dist, cfg)
+        R = alg.initial_total_resistance(subject, dist, cfg)
         meas = (ptt or {}).get(seg, subject.get(f"PTT_{prox}{dist}"))
         ud = (u_dist or {}).get(seg)
         if meas is None and ud is None:
             continue
-        b0 = initial_beta(meas, cfg.arm_length, (subject.area(prox), subject.area(dist)),
-                          cfg.rho_arm, cfg)
-        e = estimate_beta(lambda b, p=prox, d=dist, R=R0:
-                          alg.simulate_arm(subject, p, d, b, R, cfg),
-                          cfg, ptt=meas, u_dist=ud, u_sd=u_sd, beta0=b0)
-        ests[seg] = vars(e) | {"ptt_measured": meas}
+        b = initial_beta(meas, cfg.arm_length, (subject.area(prox), subject.area(dist)),
+                         cfg.rho_arm, cfg)
+        # two passes: beta with the RCRs at R_tot0, then the RCRs set so that the simulated
+        # brachial mean pressure is the cuff MAP (rule "cuff"), and beta again from there
+        evaluations = 0
+        for _ in range(2):
+            e = estimate_beta(lambda x, p=prox, d=dist, R=R:
+                              alg.simulate_arm(subject, p, d, x, R, cfg),
+                              cfg, ptt=meas, u_dist=ud, u_sd=u_sd, beta0=b)
+            evaluations += e.evaluations
+            b = e.beta
+            sim = alg.simulate_arm(subject, prox, dist, b, R, cfg)
+            drop = sim.mean("proximal", "P") - sim.mean("distal", "P")
+            R = (MAP - drop - cfg.P_venous) / subject[f"{dist}.Q"]
+        e.evaluations = evaluations
+        outlet[seg] = R
+        ests[seg] = vars(e) | {"ptt_measured": meas, "R_tot_outlet": R}
     if not ests:
         notes.append("no transit time: the identifiable estimator was skipped")
         return None
@@ -101,7 +114,7 @@ def _identifiable_chain(subject, cfg: Config, notes: list, ptt, u_dist, u_sd) ->
         sd = float(beta / math.sqrt(w.sum()))
     else:
         beta, sd = float(np.exp(np.mean(np.log(b)))), math.inf
-    ident = _chain(subject, beta, cfg)
+    ident = _chain(subject, beta, cfg, rule="cuff", outlet=outlet)
     ident["beta_sd"] = sd
     ident["estimates"] = ests
     ident["on_bound"] = any(e["on_bound"] for e in ests.values())

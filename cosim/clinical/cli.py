@@ -1,0 +1,74 @@
+"""``cosim calibrate COHORT --out DIR``: the command-line entry of the clinical pipeline."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("calibrate", help="the paper's Algorithms 1-3 over a cohort file")
+    p.add_argument("cohort", help="cohort file (CSV, docs/clinical.md)")
+    p.add_argument("--out", required=True, help="output folder (created; resumable)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: one per core)")
+    p.add_argument("--scheduler", default=None,
+                   help="address of a Dask scheduler (tcp://host:8786) to run the subjects on")
+    p.add_argument("--subjects", default=None,
+                   help="comma-separated subject ids (default: all)")
+    p.add_argument("--twin", type=int, default=3,
+                   help="twin-experiment cases to run with the cohort (default 3; 0: none)")
+    p.add_argument("--liver-set", default=None, choices=("LiverPhysiological", "LiverPaper"),
+                   help="compliance and lobe masses of the liver (default LiverPhysiological)")
+    p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    p.set_defaults(func=cmd_calibrate)
+
+
+def cmd_calibrate(args) -> int:
+    from cosim.errors import InputError
+
+    from . import cohort as coh
+    from .config import Config
+    from .report import mre, write_report
+    from .runner import run_cohort
+    from .twin import default_cases
+
+    say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    cohort = coh.load(args.cohort)
+    if args.subjects:
+        wanted = [s.strip() for s in args.subjects.split(",") if s.strip()]
+        known = {s.id for s in cohort.subjects} | set(cohort.errors)
+        for w in wanted:
+            if w not in known:
+                raise InputError("no such subject in the cohort", key="--subjects", value=w,
+                                 allowed=", ".join(sorted(known)))
+        cohort.subjects = [s for s in cohort.subjects if s.id in wanted]
+        cohort.errors = {k: v for k, v in cohort.errors.items() if k in wanted}
+    cfg = Config()
+    if args.liver_set:
+        cfg = replace(cfg, liver_set=args.liver_set)
+    if args.workers is not None and args.workers < 1:
+        raise InputError("must be at least 1", key="--workers", value=args.workers)
+    label = " (SYNTHETIC)" if cohort.synthetic else ""
+    say(f"cosim calibrate: {len(cohort.subjects)} subject(s) from {args.cohort}{label}")
+    for sid, msg in cohort.errors.items():
+        say(f"  rejected {sid}: {msg}")
+    twin = default_cases(cohort, cfg, args.twin) if args.twin > 0 else []
+    t0 = time.perf_counter()
+    run = run_cohort(cohort, Path(args.out), cfg, workers=args.workers,
+                     scheduler=args.scheduler, twin_cases=twin, progress=say)
+    command = "cosim calibrate " + " ".join(a for a in sys.argv[2:]) if \
+        len(sys.argv) > 1 and sys.argv[1] == "calibrate" else ""
+    write_report(args.out, cohort, run, cfg, command=command)
+    wall = time.perf_counter() - t0
+    failed = [k for k, r in run.records.items() if r.get("status") == "failed"]
+    for k in failed:
+        say(f"  failed {k}: {run.records[k].get('error', '').splitlines()[0]}")
+    m_p, _ = mre(run.records, "paper")
+    m_i, _ = mre(run.records, "identifiable")
+    say(f"MRE (venous return vs cardiac output): paper chain {100 * m_p:.3g} %, identifiable "
+        f"chain {100 * m_i:.3g} %")
+    say(f"wrote {args.out}/parameters.csv, validation.csv, report.md; {wall:.1f} s")
+    return 1 if failed or cohort.errors else 0

@@ -115,7 +115,8 @@ def initial_beta(ptt: float | None, length: float, areas, rho: float, cfg: Confi
 
 
 def estimate_beta(simulate, cfg: Config, *, ptt: float | None = None, u_dist=None,
-                  u_sd: float | None = None, beta0: float | None = None) -> BetaEstimate:
+                  u_sd: float | None = None, beta0: float | None = None,
+                  uncertainty: bool = True, xtol: float | None = None) -> BetaEstimate:
     """Estimate ``beta`` for one segment. ``simulate(beta)`` returns a Simulation with probes
     ``proximal`` and ``distal``; ``u_dist = (t, u)`` is a measured distal waveform [s, m/s]."""
     r = _Residuals(simulate, ptt, cfg.ptt_sd, u_dist, u_sd)
@@ -139,11 +140,11 @@ def estimate_beta(simulate, cfg: Config, *, ptt: float | None = None, u_dist=Non
             tt = r.cache[round(th, 12)][1]
             return np.array([[-0.5 * (tt if tt else ptt) / cfg.ptt_sd]])
     res = least_squares(r, [x0], jac=jac, bounds=([lo], [hi]), method="trf",
-                        diff_step=[0.004], xtol=cfg.beta_xtol / abs(x0), ftol=1e-8,
+                        diff_step=[0.004], xtol=(xtol or cfg.beta_xtol) / abs(x0), ftol=1e-8,
                         x_scale=[1.0])
     theta = float(res.x[0])
     J = res.jac
-    if u_dist is None:      # central difference of the residual at the estimate
+    if u_dist is None and uncertainty:     # central difference of the residual at the estimate
         h = cfg.curvature_step
         a, b = max(theta - h, lo), min(theta + h, hi)
         J = ((r([b]) - r([a])) / (b - a))[:, None]

@@ -8,7 +8,8 @@ compliance and masses of a named parameter set, the initial lobe pressures ``P_t
 constant over each communication step at the step's midpoint value; the FMU's integrator is
 exact for inputs held constant) with constant ``P_pv`` and ``P_v``, until the cycle means of
 ``Q_a``, ``Q_pv`` and ``Q_v`` change by less than ``tolerance`` (relative to ``Q_v``) from one
-cycle to the next (ERRATA item 8), and returns the last cycle's means.
+cycle to the next and the volume balance ``Q_v - Q_a - Q_pv`` of the cycle is below the same
+tolerance (ERRATA item 8), and returns the last cycle's means.
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosim.lumped import parameter_sets
+from cosim.lumped.runner import FMUError
 
 _INSTANCE = {}
 
@@ -37,6 +39,34 @@ def liver_instance():
         _INSTANCE["resets"] = 0
         atexit.register(inst.close)
     return inst
+
+
+class _RawStepper:
+    """set input, fmi2DoStep, get outputs through the FMU's C functions with preallocated
+    buffers (fmpy's wrappers cost ~20 us a call; these ~2 us). Any non-OK status raises."""
+
+    def __init__(self, inst, input_name: str, outputs):
+        import ctypes
+        fmu = inst.raw
+        self.inst, self.c = inst, fmu.component
+        self.set, self.get, self.do = (getattr(fmu.dll, n) for n in
+                                       ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep"))
+        self.vr_in = (ctypes.c_uint * 1)(inst.vr[input_name])
+        self.val_in = (ctypes.c_double * 1)()
+        self.vr_out = (ctypes.c_uint * len(outputs))(*[inst.vr[o] for o in outputs])
+        self.val_out = (ctypes.c_double * len(outputs))()
+        self.n_out = len(outputs)
+
+    def outputs(self) -> np.ndarray:
+        if self.get(self.c, self.vr_out, self.n_out, self.val_out) != 0:
+            raise FMUError("fmi2GetReal", self.inst.messages[-3:])
+        return np.frombuffer(self.val_out, dtype=float).copy()
+
+    def __call__(self, value: float, t: float, h: float) -> np.ndarray:
+        self.val_in[0] = value
+        if self.set(self.c, self.vr_in, 1, self.val_in) != 0 or self.do(self.c, t, h, 1) != 0:
+            raise FMUError("fmi2SetReal/fmi2DoStep", self.inst.messages[-3:])
+        return self.outputs()
 
 
 @dataclass
@@ -60,34 +90,54 @@ def liver_parameters(R_ha: float, R_pv: float, R_l: float, P_t: float, set_name:
 
 
 def run_liver(t: np.ndarray, P_a: np.ndarray, P_pv: float, P_v: float, parameters: dict, *,
-              tolerance: float = 1e-6, max_cycles: int = 2000) -> LiverRun:
-    """Cycles of the liver under the periodic ``P_a`` sampled at ``t`` (0 .. T, closed)."""
+              tolerance: float = 1e-6, max_cycles: int = 50) -> LiverRun:
+    """The liver's periodic cycle under the periodic ``P_a`` sampled at ``t`` (0 .. T, closed).
+
+    The circuit is linear with one time constant ``C_l M R_eq`` per lobe, 0.04 s with the
+    physiological compliance but about 100 s with the paper's (ERRATA item 13), so the periodic
+    state is found by shooting: the map from the lobe pressures at the start of a cycle to
+    those at its end is affine and diagonal (the lobes are independent), so two trial cycles
+    give its fixed point; the run then starts there and continues until the criterion of the
+    module docstring holds (one or two cycles).
+    """
     period = float(t[-1] - t[0])
     n = len(t) - 1
     h = period / n
     mid = np.interp(t[:-1] + 0.5 * h, t, P_a)
     inst = liver_instance()
-    inst.reset(parameters, {"P_a": float(mid[0]), "P_pv": P_pv, "P_v": P_v})
-    _INSTANCE["resets"] += 1
-    fmu = inst.raw
-    vr_in = [inst.vr["P_a"]]
-    vr_out = [inst.vr[k] for k in ("Q_a", "Q_pv", "Q_v", "P_t_1")]
-    out = np.empty((n + 1, 4))
-    prev = None
-    change = np.inf
-    time = 0.0
-    for cycle in range(1, max_cycles + 1):
-        out[0] = fmu.getReal(vr_out)
+    lobes = ("P_t_1", "P_t_2", "P_t_3")
+    names = ("Q_a", "Q_pv", "Q_v") + lobes
+
+    def start(p0):
+        inst.reset(dict(parameters, **dict(zip((f"{k}_0" for k in lobes), p0))),
+                   {"P_a": float(mid[0]), "P_pv": P_pv, "P_v": P_v})
+        _INSTANCE["resets"] += 1
+        return _RawStepper(inst, "P_a", names)
+
+    def one_cycle(step, out, t0):
+        out[0] = step.outputs()
         for k in range(n):
-            fmu.setReal(vr_in, [float(mid[k])])
-            fmu.doStep(time, h)
-            time = (cycle - 1) * period + (k + 1) * h
-            out[k + 1] = fmu.getReal(vr_out)
+            out[k + 1] = step(float(mid[k]), t0 + k * h, h)
+
+    out = np.empty((n + 1, len(names)))
+    xa = np.array([parameters[f"{k}_0"] for k in lobes], dtype=float)
+    one_cycle(start(xa), out, 0.0)
+    fa = out[-1, 3:].copy()
+    xb = xa + 100.0
+    one_cycle(start(xb), out, 0.0)
+    phi = (out[-1, 3:] - fa) / 100.0
+    x_star = np.where(phi < 1 - 1e-12, (fa - phi * xa) / (1 - phi), fa)
+    step = start(x_star)
+    prev, change = None, np.inf
+    for cycle in range(1, max_cycles + 1):
+        one_cycle(step, out, (cycle - 1) * period)
         means = np.trapezoid(out[:, :3], dx=h, axis=0) / period
-        if prev is not None:
-            change = float(np.max(np.abs(means - prev)) / abs(means[2]))
-            if change <= tolerance:
-                break
+        # periodic: the cycle means repeat and the lobes' volume returns (Q_v = Q_a + Q_pv)
+        balance = abs(means[2] - means[0] - means[1]) / abs(means[2])
+        change = balance if prev is None else max(balance,
+                                                  float(np.max(np.abs(means - prev))) / abs(means[2]))
+        if change <= tolerance:
+            break
         prev = means
     return LiverRun(float(means[0]), float(means[1]), float(means[2]), cycle, change,
                     np.array(t), out[:, 0].copy(), out[:, 2].copy(), out[:, 3].copy())

@@ -40,7 +40,7 @@ class PeriodicOrStalled(PeriodicState):
     ``stall_change`` (e.g. a choked or oscillating network), instead of running to
     ``max_cycles``."""
 
-    stall_cycles: int = 6
+    stall_cycles: int = 4
     stall_change: float = 0.3
 
     def check(self, t, series):

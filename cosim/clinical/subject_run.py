@@ -90,10 +90,11 @@ def _identifiable_chain(subject, cfg: Config, notes: list, ptt, u_dist, u_sd) ->
         # two passes: beta with the RCRs at R_tot0, then the RCRs set so that the simulated
         # brachial mean pressure is the cuff MAP (rule "cuff"), and beta again from there
         evaluations = 0
-        for _ in range(2):
+        for final in (False, True):
             e = estimate_beta(lambda x, p=prox, d=dist, R=R:
                               alg.simulate_arm(subject, p, d, x, R, cfg),
-                              cfg, ptt=meas, u_dist=ud, u_sd=u_sd, beta0=b)
+                              cfg, ptt=meas, u_dist=ud, u_sd=u_sd, beta0=b,
+                              uncertainty=final, xtol=None if final else 5 * cfg.beta_xtol)
             evaluations += e.evaluations
             b = e.beta
             sim = alg.simulate_arm(subject, prox, dist, b, R, cfg)

@@ -4,7 +4,7 @@ The shape is the paper's (section "Algorithm on liver parameters"): zero until 0
 rise to the peak systolic velocity ``PS`` at 0.25 T, a linear fall to the lowest diastolic
 velocity ``ED`` at 0.42 T, back to zero at 0.45 T, zero until T = 60 / HR. The corners of that
 polygon are smoothed by a periodic Gaussian filter of standard deviation ``smoothing * T``
-(default 1.5 % of the cycle, 12 ms at 75 bpm), which keeps the time integral and removes the
+(default 0.8 % of the cycle, 6 ms at 75 bpm; it keeps 75-80 % of the narrow ED dip), which keeps the time integral and removes the
 kinks that the second-order scheme would otherwise turn into small oscillations. Where the VTI
 is measured the waveform is finally multiplied by ``VTI / int u dt`` so that its integral over
 the cycle equals the VTI; the factor is returned as a diagnostic of how consistent PS, ED and
@@ -53,7 +53,7 @@ def paper_polygon(t, period: float, ps: float, ed: float) -> np.ndarray:
 
 
 def doppler_waveform(ps: float, ed: float, period: float, vti: float | None = None, *,
-                     smoothing: float = 0.015, samples: int = SAMPLES) -> DopplerWaveform:
+                     smoothing: float = 0.008, samples: int = SAMPLES) -> DopplerWaveform:
     """The smoothed, VTI-scaled paper cycle (see the module docstring). SI units."""
     t = np.arange(samples) * (period / samples)
     u = paper_polygon(t, period, ps, ed)

@@ -177,7 +177,7 @@ def _executor(workers: int, scheduler: str | None):
         raise InputError("--scheduler needs dask.distributed (pip install 'dask[distributed]')",
                          key="--scheduler", value=scheduler) from None
     try:
-        client = Client(scheduler, timeout=10, set_as_default=False)
+        client = Client(scheduler, timeout=5, set_as_default=False)
     except (OSError, TimeoutError) as err:
         raise InputError(f"cannot reach the Dask scheduler: {err}", key="--scheduler",
                          value=scheduler, allowed="the address of a running scheduler, e.g. "

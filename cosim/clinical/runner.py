@@ -201,7 +201,8 @@ class _DaskExecutor:
 
     def as_completed(self, futures):
         from distributed import as_completed
-        return as_completed(futures)
+        with self.client.as_current():
+            yield from as_completed(list(futures))
 
     def shutdown(self, wait=True, cancel_futures=False):
         self.client.close()

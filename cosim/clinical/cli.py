@@ -22,6 +22,9 @@ def add_parser(sub) -> None:
                    help="twin-experiment cases to run with the cohort (default 3; 0: none)")
     p.add_argument("--liver-set", default=None, choices=("LiverPhysiological", "LiverPaper"),
                    help="compliance and lobe masses of the liver (default LiverPhysiological)")
+    p.add_argument("--ssp", default=None,
+                   help="export the calibrated liver of these subjects (comma-separated ids, "
+                        "or 'all') as SSP 1.0 archives DIR/ssp/<id>.ssp")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
     p.set_defaults(func=cmd_calibrate)
 
@@ -62,6 +65,8 @@ def cmd_calibrate(args) -> int:
     command = "cosim calibrate " + " ".join(a for a in sys.argv[2:]) if \
         len(sys.argv) > 1 and sys.argv[1] == "calibrate" else ""
     write_report(args.out, cohort, run, cfg, command=command)
+    if args.ssp:
+        export_ssp(Path(args.out), cohort, run, cfg, args.ssp, say)
     wall = time.perf_counter() - t0
     failed = [k for k, r in run.records.items() if r.get("status") == "failed"]
     for k in failed:
@@ -72,3 +77,29 @@ def cmd_calibrate(args) -> int:
         f"chain {100 * m_i:.3g} %")
     say(f"wrote {args.out}/parameters.csv, validation.csv, report.md; {wall:.1f} s")
     return 1 if failed or cohort.errors else 0
+
+
+def export_ssp(out: Path, cohort, run, cfg, which: str, say) -> list[Path]:
+    """SSP archives of the calibrated livers (identifiable chain, else the paper chain)."""
+    from cosim.errors import InputError
+    from cosim.lumped import parameter_sets
+
+    from .ssp import export_liver, liver_values
+
+    ids = [s.id for s in cohort.subjects] if which == "all" else \
+        [w.strip() for w in which.split(",") if w.strip()]
+    base = dict(parameter_sets.get(cfg.liver_set).parameters)
+    paths = []
+    for sid in ids:
+        rec = run.records.get(sid)
+        if rec is None:
+            raise InputError("no such subject in the cohort", key="--ssp", value=sid)
+        chain = rec.get("identifiable") or rec.get("paper")
+        if not chain:
+            say(f"  no SSP for {sid}: it has no calibrated liver ({rec.get('status')})")
+            continue
+        p = export_liver(out / "ssp" / f"{sid}.ssp", liver_values(chain, cfg, base), name=sid)
+        paths.append(p)
+    if paths:
+        say(f"wrote {len(paths)} SSP archive(s) to {out}/ssp/")
+    return paths

@@ -33,7 +33,7 @@ def first_run(tmp_path_factory):
     cohort = _subset(tmp, ["SYN01", "SYN02"])
     out = tmp / "out"
     code = main(["calibrate", str(cohort), "--out", str(out), "--twin", "0", "--workers", "2",
-                 "--quiet"])
+                 "--ssp", "SYN01", "--quiet"])
     return tmp, cohort, out, code
 
 
@@ -41,7 +41,8 @@ def test_writes_tables_and_report(first_run):
     tmp, cohort, out, code = first_run
     assert code == 0
     for name in ("parameters.csv", "validation.csv", "report.md", "figures/parameters.png",
-                 "figures/validation.png", "figures/waveforms.png", "subjects/SYN01.json"):
+                 "figures/validation.png", "figures/waveforms.png", "subjects/SYN01.json",
+                 "ssp/SYN01.ssp"):
         assert (out / name).is_file(), name
     text = (out / "parameters.csv").read_text()
     assert "SYNTHETIC" in text.splitlines()[0]

@@ -1,5 +1,5 @@
 # Two commands do all the set-up on a fresh Debian machine with Python 3.11:
-#   make run    set up, then run the default scenario (writes out/cca/)
+#   make run    set up, then calibrate the bundled synthetic cohort (writes out/calibration/)
 #   make test   set up, then run the test suite
 # `make bench` prints the speed figures.
 PYTHON ?= python3
@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup run test bench fmus clean
+.PHONY: setup run run-cca test bench fmus clean
 
 setup: $(STAMP)
 
@@ -27,6 +27,9 @@ fmus: setup
 	$(BIN)/cosim build-fmus
 
 run: setup
+	$(BIN)/cosim calibrate data/cohort/synthetic_cohort.csv --out out/calibration
+
+run-cca: setup
 	$(BIN)/cosim run scenarios/single_artery_cca.yaml --out out/cca
 
 test: setup

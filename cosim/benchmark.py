@@ -97,4 +97,7 @@ def main(quick: bool = False) -> int:
         wall, cycles, cells = to_periodic_state(models / case / f"{case}.yaml")
         print(f"openbf_{case}_to_periodic_state: {wall:.3f} s")
         print(f"openbf_{case}_cycles: {cycles} cycles")
+    if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)
+        from cosim.clinical.benchmark import main as clinical
+        clinical()
     return 0

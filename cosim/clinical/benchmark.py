@@ -8,7 +8,7 @@
 * ``simulation_setup``: the per-simulation overhead (network, solver, warm start) against the
   whole wall time of a simulation, measured over the cohort's runs in one process;
 * ``dask_speedup_2_vs_1_workers``: throughput of two local Dask worker processes against
-  one, on 6 subjects (target >= 1.7).
+  one, on 8 subjects after warming every worker (target >= 1.7; needs two idle cores).
 """
 from __future__ import annotations
 
@@ -54,14 +54,22 @@ def setup_overhead(n_subjects: int = 2) -> tuple[float, float, int]:
             (simulate.COUNTER["wall_s"] - before["wall_s"]) / n, n)
 
 
-def dask_throughput(n_workers: int, n_subjects: int = 6) -> float:
-    from distributed import LocalCluster
+def _warm() -> None:
+    """Load the compiled kernels and the liver FMU in a worker."""
+    from . import algorithms as alg
+    from .liver import liver_instance
+    s = coh.load(BUNDLED).subjects[0]
+    alg.simulate_arm(s, "h", "g", 1e8, alg.initial_total_resistance(s, "g", Config()), Config())
+    liver_instance()
+
+
+def dask_throughput(n_workers: int, n_subjects: int = 8) -> float:
+    from distributed import Client, LocalCluster
     c = _subset(coh.load(BUNDLED), n_subjects)
     with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, tempfile.TemporaryDirectory() as tmp:
-        # warm the workers (imports, compiled kernels) on one subject first
-        run_cohort(_subset(c, 1), Path(tmp) / "warm", Config(),
-                   scheduler=cluster.scheduler_address)
+        with Client(cluster) as client:       # warm every worker first
+            client.run(_warm)
         t0 = time.perf_counter()
         run_cohort(c, Path(tmp) / "out", Config(), scheduler=cluster.scheduler_address)
         return n_subjects / (time.perf_counter() - t0)

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.errors import InputError
+
 from .config import MMHG
 from .runner import atomic_write
 
@@ -234,6 +236,29 @@ def _figures(folder: Path, cohort, records: dict, twin) -> list[Path]:
         paths.append(p)
 
     ok = {k: r for k, r in records.items() if r.get("status") in ("ok", "partial")}
+    # the Doppler waveforms: the first subject's construction, and every subject's inflows
+    from .waveforms import plot_site_waveforms, site_waveform
+    if cohort.subjects:
+        s0 = cohort.subjects[0]
+        p = folder / f"doppler_{s0.id}.png"
+        tmp = folder / f".doppler_{s0.id}.png.tmp.png"
+        plot_site_waveforms(s0, ("o", "h", "d"), tmp,
+                            title=f"{s0.id}: the paper's cycle from PS, ED, HR; smoothed; VTI-scaled")
+        tmp.replace(p)
+        paths.append(p)
+        fig, axes = plt.subplots(1, 3, figsize=(10, 3), sharey=False)
+        for ax, site in zip(axes, ("o", "h", "d")):
+            for s in cohort.subjects:
+                try:
+                    w = site_waveform(s, site)
+                except (ValueError, InputError):      # reported with the subject
+                    continue
+                ax.plot(w.t, 100 * w.u, lw=0.7, alpha=0.6)
+            ax.set_title(f"site {site}: inflow of every subject", fontsize=8)
+            ax.set_xlabel("t [s]")
+        axes[0].set_ylabel("u [cm/s]")
+        fig.tight_layout()
+        save(fig, "doppler_cohort.png")
     # measured (prescribed) against simulated waveforms for up to 6 subjects
     shown = [k for k, r in ok.items() if "identifiable" in r.get("waveforms", {})][:6]
     if shown:

@@ -65,7 +65,7 @@ def _json_default(o):
     raise TypeError(type(o).__name__)
 
 
-def dumps(obj) -> str:
+def dumps(obj, indent: int | None = None) -> str:
     """JSON with NaN/inf written as null (strict JSON)."""
     def clean(x):
         if isinstance(x, float) and not math.isfinite(x):
@@ -75,7 +75,7 @@ def dumps(obj) -> str:
         if isinstance(x, (list, tuple)):
             return [clean(v) for v in x]
         return x
-    return json.dumps(clean(json.loads(json.dumps(obj, default=_json_default))), indent=1)
+    return json.dumps(clean(json.loads(json.dumps(obj, default=_json_default))), indent=indent)
 
 
 def subject_hash(subject) -> str:

@@ -1,0 +1,37 @@
+"""A worker process killed in the middle of a subject: the others' results stay, the rest is
+reported failed, and the rerun computes only what is unfinished (worker processes are forked,
+so a stand-in for the calibration set here reaches them)."""
+import os
+
+import pytest
+
+from cosim.clinical import subject_run
+from cosim.clinical.cohort import Cohort
+from cosim.clinical.config import Config
+from cosim.clinical.runner import run_cohort
+
+
+def test_killed_worker_then_resume(bundled, tmp_path, monkeypatch):
+    cohort = Cohort(bundled.source, bundled.subjects[:3], {}, True)
+    calls = []
+
+    def dies_on_second(subject, cfg, **kw):
+        if subject.id == "SYN02":
+            os._exit(3)                     # the worker process dies without a word
+        return {"subject": subject.id, "status": "ok", "notes": [], "simulations": 0}
+
+    monkeypatch.setattr(subject_run, "calibrate_subject", dies_on_second)
+    run = run_cohort(cohort, tmp_path / "out", Config(), workers=1)
+    assert run.records["SYN01"]["status"] == "ok"
+    assert run.records["SYN02"]["status"] == "failed"
+    assert "worker running it died" in run.records["SYN02"]["error"]
+    assert (tmp_path / "out" / "subjects" / "SYN01.json").is_file()
+    assert not list((tmp_path / "out").rglob("*.tmp"))
+
+    def fine(subject, cfg, **kw):
+        return {"subject": subject.id, "status": "ok", "notes": [], "simulations": 0}
+
+    monkeypatch.setattr(subject_run, "calibrate_subject", fine)
+    run = run_cohort(cohort, tmp_path / "out", Config(), workers=1)
+    assert run.reused == 1 and run.computed == 2
+    assert all(r["status"] == "ok" for r in run.records.values())

@@ -69,6 +69,7 @@ class BetaEstimate:
     transit_time: float | None       # simulated at the estimate [s]
     failures: int                    # residual evaluations whose run failed
     message: str = ""
+    pressure_drop: float | None = None   # mean P(proximal) - P(distal) at the estimate [Pa]
 
 
 class _Residuals:
@@ -78,6 +79,7 @@ class _Residuals:
         self.simulate, self.ptt, self.ptt_sd = simulate, ptt, ptt_sd
         self.u_dist, self.u_sd = u_dist, u_sd
         self.cache: dict = {}
+        self.drops: dict = {}
         self.failures = 0
         self.size = (ptt is not None) + (0 if u_dist is None else len(u_dist[0]))
 
@@ -93,6 +95,7 @@ class _Residuals:
                 return self.cache[key][0]
             t, u_p, u_d = sim.t, sim.data["proximal"]["u"], sim.data["distal"]["u"]
             tt = transit_time(t, u_p, u_d)
+            self.drops[key] = sim.mean("proximal", "P") - sim.mean("distal", "P")
             r = []
             if self.ptt is not None:
                 r.append([(tt - self.ptt) / self.ptt_sd])
@@ -154,4 +157,4 @@ def estimate_beta(simulate, cfg: Config, *, ptt: float | None = None, u_dist=Non
     r(res.x)
     return BetaEstimate(beta, beta * sd_theta, float(2 * res.cost), len(r.cache),
                         min(theta - lo, hi - theta) < 0.02, r.cache[round(theta, 12)][1],
-                        r.failures, res.message)
+                        r.failures, res.message, r.drops.get(round(theta, 12)))

@@ -97,8 +97,10 @@ def _identifiable_chain(subject, cfg: Config, notes: list, ptt, u_dist, u_sd) ->
                               uncertainty=final, xtol=None if final else 5 * cfg.beta_xtol)
             evaluations += e.evaluations
             b = e.beta
-            sim = alg.simulate_arm(subject, prox, dist, b, R, cfg)
-            drop = sim.mean("proximal", "P") - sim.mean("distal", "P")
+            drop = e.pressure_drop
+            if drop is None:          # the run at the estimate failed: simulate it once more
+                sim = alg.simulate_arm(subject, prox, dist, b, R, cfg)
+                drop = sim.mean("proximal", "P") - sim.mean("distal", "P")
             R = (MAP - drop - cfg.P_venous) / subject[f"{dist}.Q"]
         e.evaluations = evaluations
         outlet[seg] = R

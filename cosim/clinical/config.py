@@ -5,12 +5,26 @@ the project's reading notes on the paper (summarised in that document).
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 MMHG = 133.322387415
 
+
+@functools.lru_cache(maxsize=1)
+def _code_hash() -> str:
+    from cosim import __version__
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256(__version__.encode())
+    for folder in ("clinical", "numerics"):
+        for f in sorted((root / folder).glob("*.py")):
+            h.update(f.read_bytes())
+    for name in ("solver.py", "initial_state.py", "observers.py", "run.py"):
+        h.update((root / name).read_bytes())
+    return h.hexdigest()
 
 @dataclass(frozen=True)
 class Config:
@@ -56,7 +70,11 @@ class Config:
     venous_sd: float = 50.0            # [Pa] sd of the P_pv and P_v estimates
 
     def digest(self) -> str:
-        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:16]
+        """Hash of the settings, the cosim version and the pipeline's and solver's sources: a
+        stored result is reused only if all of them are unchanged."""
+        h = hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode())
+        h.update(_code_hash().encode())
+        return h.hexdigest()[:16]
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -1,5 +1,5 @@
 # Two commands do all the set-up on a fresh Debian machine with Python 3.11:
-#   make run    set up, then run the default scenario (writes out/cca/)
+#   make run    set up, then calibrate the bundled synthetic cohort (writes out/calibration/)
 #   make test   set up, then run the test suite
 # `make bench` prints the speed figures.
 PYTHON ?= python3
@@ -9,7 +9,7 @@ STAMP  := $(VENV)/.installed
 CROSS_PKGS := gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64 \
               cmake g++
 
-.PHONY: setup run test bench fmus clean
+.PHONY: setup run run-cca test bench fmus clean
 
 setup: $(STAMP)
 
@@ -38,6 +38,9 @@ fmus: setup
 	$(BIN)/cosim build-fmus
 
 run: setup
+	$(BIN)/cosim calibrate data/cohort/synthetic_cohort.csv --out out/calibration
+
+run-cca: setup
 	$(BIN)/cosim run scenarios/single_artery_cca.yaml --out out/cca
 
 test: setup

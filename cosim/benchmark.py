@@ -99,4 +99,7 @@ def main(quick: bool = False) -> int:
         print(f"openbf_{case}_cycles: {cycles} cycles")
     from cosim.benchmark_coupling import main as coupling
     coupling(quick)
+    if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)
+        from cosim.clinical.benchmark import main as clinical
+        clinical()
     return 0

@@ -2,8 +2,10 @@
 
 Everything above this module describes a network as a :class:`Layout` (vessels between named
 nodes, each vessel's reference area and stiffness) plus the end conditions, and gets back the
-last periodic cycle at the probes. The co-simulation master can later be routed through here
-without touching the algorithms.
+last periodic cycle at the probes. Every RCR end runs through the co-simulation master as
+cosim's RCR FMU (``terminals="fmu"``, the default; :mod:`cosim.components`), with one FMU
+instance per node and process that is reset, not re-extracted, between simulations;
+``terminals="native"`` runs the compiled native RCR instead (same numbers to round-off).
 
 A run starts from the mean-flow steady state (:mod:`cosim.initial_state`) and stops at a
 periodic state (``max |P_k - P_k-1| / pulse pressure <= tolerance`` between consecutive cycles
@@ -92,10 +94,31 @@ class Simulation:
         return float(np.trapezoid(y, self.t) / (self.t[-1] - self.t[0]))
 
 
+_RCR_FMUS: dict = {}
+"""The RCR FMU components of this process by node name, reused between simulations."""
+
+
+def _fmu_terminal(node: str, rcr: RCR):
+    """A port to this process's RCR FMU instance of ``node``, set to ``rcr``'s parameters."""
+    from cosim.components import Component, FMUComponent, Port
+    from cosim.components.library import model_fmu
+    comp = _RCR_FMUS.get(node)
+    if comp is None:
+        comp = Component(FMUComponent(model_fmu("Cosim.Terminals.RCR"), f"terminal {node}"))
+        _RCR_FMUS[node] = comp
+    for k, v in (("R_p", rcr.R_p), ("R_d", rcr.R_d), ("C", rcr.C), ("P_out", rcr.P_out),
+                 ("P_C_0", rcr.P_C0)):
+        comp.fmu.set_parameter(k, v, key=f"{node}.{k}")
+    comp.ports.clear()
+    comp.initial_parameters.clear()
+    return Port(comp, flow="Q_in", pressure="P_in")
+
+
 def simulate_network(layout: Layout, conditions: dict[str, EndCondition], blood: Blood,
                      period: float, *, dx: float = 5e-3, tolerance: float = 1e-3,
                      max_cycles: int = 60, sample_interval: float = 1e-3,
-                     order: int = 2, start: dict | None = None) -> Simulation:
+                     order: int = 2, start: dict | None = None,
+                     terminals: str = "fmu") -> Simulation:
     """Run the network to its periodic state; see the module docstring. ``conditions`` maps
     each free node to its end condition. ``start`` (a previous run's :attr:`Simulation.final`
     of the same layout, e.g. with another ``beta``) continues from that run's pressures, flows
@@ -108,6 +131,10 @@ def simulate_network(layout: Layout, conditions: dict[str, EndCondition], blood:
     if start is not None:
         conditions = {node: (RCR(c.R_p, c.R_d, c.C, c.P_out, start["P_C"][node])
                              if isinstance(c, RCR) and node in start["P_C"] else c)
+                      for node, c in conditions.items()}
+    native = dict(conditions)
+    if terminals == "fmu":
+        conditions = {node: _fmu_terminal(node, c) if isinstance(c, RCR) else c
                       for node, c in conditions.items()}
     net = Network.from_nodes(vessels, [(v.start, v.end) for v in layout.vessels], conditions)
     if start is not None:
@@ -140,8 +167,10 @@ def simulate_network(layout: Layout, conditions: dict[str, EndCondition], blood:
                                   for i, v in enumerate(vessels)]),
              "Q": solver.Q.copy(), "P_C": {}}
     for (i, side), c in net.conditions.items():
+        node = net.nodes[i][side]
         if isinstance(c, RCR):
-            node = net.nodes[i][side]
             final["P_C"][node] = solver.capacitor_pressure(i, side)
+        elif isinstance(native.get(node), RCR):        # the RCR FMU's capacitor
+            final["P_C"][node] = c.component.fmu.get("P_C")
     return Simulation(t - t[0], data, int(round(t[-1] / period)), float(stop.history[-1]),
                       wall, setup, final)

@@ -107,7 +107,8 @@ def test_readme_states_the_output_rule_and_exit_codes():
         assert s in text, s
 
 
-OUTSIDE = ("ERRATA.md", "FMU_TOOLCHAIN.md", "reference_values_literature.csv", "/work/shared")
+OUTSIDE = ("ERRATA.md", "FMU_TOOLCHAIN.md", "/work/shared", "../shared")
+"""Names of the team's notes outside the repository, and paths into the shared folder."""
 
 
 @pytest.mark.parametrize("folder", ["README.md", "docs", "cosim", "tests", "modelica",
@@ -121,3 +122,12 @@ def test_no_document_points_outside_the_repository(folder):
     hits = [f"{p.relative_to(REPO)}: {word}" for p in files if str(p) != me
             for word in OUTSIDE if word in p.read_text(errors="replace")]
     assert not hits, hits
+
+
+def test_the_reference_data_the_docs_cite_is_in_the_repository():
+    """The physiology table the scenarios and the cohort are built from is a copy with its
+    provenance, inside the repository."""
+    table = REPO / "data" / "physiology" / "reference_values_literature.csv"
+    assert table.is_file() and "source" in table.read_text().splitlines()[1]
+    assert "reference_values_literature.csv" in (REPO / "data" / "physiology" /
+                                                 "README.md").read_text()

@@ -44,7 +44,7 @@ run-cca: setup
 	$(BIN)/cosim run scenarios/single_artery_cca.yaml --out out/cca
 
 test: setup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto   # one worker per core (pytest-xdist)
 
 bench: setup
 	$(BIN)/cosim benchmark

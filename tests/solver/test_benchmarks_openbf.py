@@ -13,9 +13,9 @@ MODELS = REPO / "scenarios" / "openbf" / "boileau2015"
 REFERENCE = REPO / "tests" / "data" / "boileau2015_cca" / "B3D_commoncarotid.txt"
 
 
-def _run(name):
+def _run(name, terminals=None):
     scen = scenario.load(MODELS / name / f"{name}.yaml")
-    res = run(scen.solver(), probes=scen.probes(), stop=scen.stop,
+    res = run(scen.solver(terminals=terminals), probes=scen.probes(), stop=scen.stop,
               sample_interval=scen.sample_interval, period=scen.period)
     return scen, res
 
@@ -46,7 +46,9 @@ def test_common_carotid_against_3d_reference():
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["uta", "ibif", "adan56"])
 def test_openbf_networks_reach_a_periodic_state(name):
-    scen, res = _run(name)
+    # adan56's 40 outlets run as native terminals here, to keep CI short: FMU terminals are
+    # shown equal to native ones on cca, uta and ibif (tests/coupling/test_fmu_terminals.py)
+    scen, res = _run(name, terminals="native" if name == "adan56" else None)
     assert res.status == "ok" and res.stop.converged, res.stop.reason
     P = res.series.values("P")
     assert np.all(np.isfinite(P))

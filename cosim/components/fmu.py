@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import weakref
 import posixpath
 import xml.etree.ElementTree as ET
 import zipfile
@@ -231,6 +232,9 @@ class FMUComponent:
                                             instance_name=self.name, validate=False,
                                             logging=True)
                 self.messages = self.instance.messages
+                # free the instance and remove its extracted files when this component goes,
+                # or at the latest when the process exits
+                weakref.finalize(self, self.instance.close)
             else:
                 self.instance.reset(pars, inputs, t0)
         except FMUError as err:

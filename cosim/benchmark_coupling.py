@@ -10,7 +10,9 @@
 * ``openbf_ibif_fmu_terminals`` / ``..._native_terminals``: openBF's aortic bifurcation to its
   periodic state with the RCR outlets as FMUs and native (target ratio <= 1.2);
 * ``hepatic_liver_cycle``: one cardiac cycle of the hepatic network with the liver FMU
-  (``scenarios/paper_abdominal_aorta_liver.yaml``; target <= 0.1 s).
+  (``scenarios/paper_abdominal_aorta_liver.yaml``; target <= 0.1 s);
+* ``fmi_<call>_rcr``: each FMI call of the RCR FMU from compiled code (set, get, doStep, get and
+  set FMU state, directional derivative), the parts of the coupling's cost.
 """
 
 from __future__ import annotations
@@ -114,6 +116,54 @@ def liver_cycle_seconds(repeats: int = 3) -> float:
     return best
 
 
+def _fmi_loop_source():
+    from cosim._jit import njit
+    from cosim.numerics import fmi_calls as F
+
+    @njit(cache=False)
+    def loop(which, ver, fn, inst, vin, vout, n, sc, cell, h):
+        t = 0.0
+        for _ in range(n):
+            if which == 0:
+                F.fmi_set(ver, fn, inst, vin, 1e-6, sc)
+            elif which == 1:
+                F.fmi_get(ver, fn, inst, vout, sc)
+            elif which == 2:
+                F.fmi_step(ver, fn, inst, t, h, sc)
+                t += h
+            elif which == 3:
+                F.fmi_get_state(ver, fn, inst, cell)
+            elif which == 4:
+                F.fmi_set_state(ver, fn, inst, cell[0])
+            else:
+                F.fmi_derivative(ver, fn, inst, vout, vin, sc)
+        return t
+    return loop
+
+
+def fmi_call_ns(n: int = 100_000) -> dict[str, float]:
+    """ns per FMI call of the RCR FMU, called from compiled code."""
+    import numpy as np
+    from cosim.components import FMUComponent
+    from cosim.components.library import model_fmu
+    loop = _fmi_loop_source()
+    out = {}
+    for which, name in enumerate(("set", "get", "doStep", "get_state", "set_state",
+                                  "directional_derivative")):
+        c = FMUComponent(model_fmu("Cosim.Terminals.RCR"), "bench", {"R_p": 1e7})
+        c.start(0.0, {"Q_in": 0.0})
+        ver, fn, inst = c.addresses()
+        vin, vout = c.variables["Q_in"].vr, c.variables["P_in"].vr
+        sc, cell = np.zeros(8), np.zeros(1, dtype=np.int64)
+        loop(3, ver, fn, inst, vin, vout, 1, sc, cell, 1e-4)        # a state to restore
+        loop(which, ver, fn, inst, vin, vout, 10, sc, cell, 1e-4)   # compile, warm up
+        t0 = time.perf_counter()
+        loop(which, ver, fn, inst, vin, vout, n, sc, cell, 1e-4)
+        out[name] = (time.perf_counter() - t0) / n * 1e9
+        c.close()
+    return out
+
+
 def main(quick: bool = False):
     from cosim.components.library import model_fmu
     rep = 2 if quick else 5
@@ -130,3 +180,5 @@ def main(quick: bool = False):
     print(f"openbf_ibif_native_terminals_to_periodic_state: {w_nat:.3f} s")
     print(f"openbf_ibif_fmu_vs_native: {w_fmu / w_nat:.2f} x")
     print(f"hepatic_network_liver_fmu_one_cycle: {liver_cycle_seconds(rep):.3f} s")
+    for name, ns in fmi_call_ns(20_000 if quick else 100_000).items():
+        print(f"fmi_{name}_rcr: {ns:.0f} ns")

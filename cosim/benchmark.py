@@ -46,15 +46,20 @@ def _solver(n_cells, order=1, dt=1e-4):
                         RCR(2e7, 2e8, 5e-9), order=order, dt=dt)
 
 
-def ns_per_cell_step(n_cells: int, order: int, steps: int, repeats: int) -> float:
-    s = _solver(n_cells, order, dt=1e-4 if order == 1 else 5e-5)
-    s.advance(10)
+def seconds_per_step(solver, steps: int, repeats: int) -> float:
+    """Wall time of one step [s], best of ``repeats`` runs of ``steps`` steps."""
     best = math.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
-        s.advance(steps)
+        solver.advance(steps)
         best = min(best, time.perf_counter() - t0)
-    return best / steps / n_cells * 1e9
+    return best / steps
+
+
+def ns_per_cell_step(n_cells: int, order: int, steps: int, repeats: int) -> float:
+    s = _solver(n_cells, order, dt=1e-4 if order == 1 else 5e-5)
+    s.advance(10)
+    return seconds_per_step(s, steps, repeats) / n_cells * 1e9
 
 
 def cardiac_cycle_seconds(repeats: int) -> float:

@@ -65,7 +65,7 @@ def c_driver_ns(fmu: Path, inp: str, out: str, n: int = 200_000, h: float = 1e-4
 def coupling_ns_per_step(steps: int = 20_000, repeats: int = 5) -> tuple[float, float]:
     """(ns per step added by an RCR FMU terminal, ns per step of the native run) on a
     150-cell artery, order 2, dt = 5e-5 s."""
-    from cosim.benchmark import _solver
+    from cosim.benchmark import _solver, seconds_per_step
     from cosim.components import Component, FMUComponent, Port
     from cosim.components.library import model_fmu
     best = {}
@@ -79,12 +79,7 @@ def coupling_ns_per_step(steps: int = 20_000, repeats: int = 5) -> tuple[float, 
                         flow="Q_in", pressure="P_in")
             s = VesselSolver(s.vessel, s.blood, s.left, port, order=2, dt=5e-5)
         s.advance(200)
-        t_best = math.inf
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            s.advance(steps)
-            t_best = min(t_best, time.perf_counter() - t0)
-        best[kind] = t_best / steps * 1e9
+        best[kind] = seconds_per_step(s, steps, repeats) * 1e9
     return best["fmu"] - best["native"], best["native"]
 
 

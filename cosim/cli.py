@@ -170,7 +170,7 @@ def _prepare(args, folder, say, extra: dict):
                   "notes": scen.notes, "warnings": list(getattr(scen, "warnings", []))})
     from cosim.components.library import terminal_names
     components = list(getattr(scen, "components", {}))
-    if (args.terminals or getattr(scen, "default_terminals", "fmu")) == "fmu":
+    if (args.terminals or scen.default_terminals) == "fmu":
         components += terminal_names(scen.network)
     folder.refuse_clashes(run_file_names([v.name for v in scen.vessels],
                                          [p.name for p in scen.probes()], components))

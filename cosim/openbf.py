@@ -79,6 +79,7 @@ class OpenBFScenario:
         self.load_notes: list[str] = []
         self.run_notes: list[str] = []
         self.terminals = "fmu"
+        self.default_terminals = "fmu"     # openBF's Windkessel outlets run as the RCR FMU
         self._fmu_network = None
         self._grouped: dict[str, list[str]] = {}
         self._unknown(data, TOP_KEYS, "")
@@ -288,7 +289,7 @@ class OpenBFScenario:
         """A new solver; RCR and resistance outlets run as cosim's FMUs unless ``terminals``
         is ``"native"`` (see :meth:`cosim.scenario.Scenario.solver`)."""
         from cosim.scenario import start, terminal_network
-        self.terminals = terminals or "fmu"
+        self.terminals = terminals or self.default_terminals
         self.run_notes = []
         cfl = min(self.ccfl, 0.9) * CFL_LIMIT[2]
         solver = NetworkSolver(terminal_network(self), self.blood, order=2, limiter="mc",

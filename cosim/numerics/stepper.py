@@ -352,7 +352,7 @@ def sample_probes(A, Q, lay, endA, endU, plan, out):
     for k in range(plan.vessel.shape[0]):
         v = plan.vessel[k]
         n = off[v + 1] - off[v]
-        acc = np.zeros(4)
+        acc0 = acc1 = acc2 = acc3 = 0.0
         for node, w in ((plan.lo[k], 1.0 - plan.w[k]), (plan.hi[k], plan.w[k])):
             if node == 0:
                 a, u, c = endA[2 * v], endU[2 * v], off[v]
@@ -361,9 +361,11 @@ def sample_probes(A, Q, lay, endA, endU, plan, out):
             else:
                 c = off[v] + node - 1
                 a, u = A[c], Q[c] / A[c]
-            acc[0] += w * a
-            acc[1] += w * a * u
-            acc[2] += w * u
-            acc[3] += w * pressure(lay.law[v], a, lay.A0[c], lay.K[c], lay.P0[c])
-        for r in range(4):
-            out[r, k] = acc[r]
+            acc0 += w * a
+            acc1 += w * a * u
+            acc2 += w * u
+            acc3 += w * pressure(lay.law[v], a, lay.A0[c], lay.K[c], lay.P0[c])
+        out[0, k] = acc0
+        out[1, k] = acc1
+        out[2, k] = acc2
+        out[3, k] = acc3

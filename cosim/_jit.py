@@ -10,6 +10,7 @@ change. cosim's kernels therefore share one cache folder named by a hash of all 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -17,14 +18,20 @@ from pathlib import Path
 import numba
 
 _PKG = Path(__file__).resolve().parent
-_SOURCES = sorted((_PKG / "physics").glob("*.py")) + sorted((_PKG / "numerics").glob("*.py"))
+_SOURCES = ([_PKG / "_jit.py"] + sorted((_PKG / "physics").glob("*.py"))
+            + sorted((_PKG / "numerics").glob("*.py")))
 SOURCE_HASH = hashlib.sha256(b"".join(p.read_bytes() for p in _SOURCES)).hexdigest()[:16]
 
 _base = os.environ.get("NUMBA_CACHE_DIR") or str(
     Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "cosim" / "numba")
 numba.config.CACHE_DIR = str(Path(_base) / SOURCE_HASH)
 
-njit = numba.njit
+#: The kernels' decorator: numba's ``njit`` without its reference counting (NRT). The kernels
+#: allocate nothing; they work on arrays the Python side owns for the whole call. With NRT every
+#: array view and every array passed to a non-inlined kernel costs an atomic increment and
+#: decrement, which ``perf`` showed to be about 2/3 of the per-step time of a 10-cell vessel.
+#: A kernel that tries to allocate (``np.zeros``...) fails to compile under this flag.
+njit = functools.partial(numba.njit, _nrt=False)
 
 COMPILE_NOTE = "compiling kernels, once per machine, ~20-60 s (longer on a busy machine)"
 

@@ -31,7 +31,15 @@ numba.config.CACHE_DIR = str(Path(_base) / SOURCE_HASH)
 #: array view and every array passed to a non-inlined kernel costs an atomic increment and
 #: decrement, which ``perf`` showed to be about 2/3 of the per-step time of a 10-cell vessel.
 #: A kernel that tries to allocate (``np.zeros``...) fails to compile under this flag.
-njit = functools.partial(numba.njit, _nrt=False)
+#: ``error_model="numpy"``: a division by zero gives inf or NaN (IEEE) instead of a check and a
+#: Python exception on every division, so that loops with divisions vectorise; kernels test
+#: their results for finiteness and report a numerical failure with its place.
+njit = functools.partial(numba.njit, _nrt=False, error_model="numpy")
+prange = numba.prange
+
+#: OpenMP (GNU libgomp, which comes with gcc) starts a parallel region in a few microseconds;
+#: TBB took 150-600 us here, numba's own workqueue about 95 us.
+numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
 COMPILE_NOTE = "compiling kernels, once per machine, ~20-60 s (longer on a busy machine)"
 

@@ -6,7 +6,8 @@ several repetitions after a warm-up (compilation excluded), on one core. Targets
 dt = 1e-4 s, dx = 1 mm, 150 cells and an RCR outlet. Then openBF's Boileau et al. 2015 networks
 (``scenarios/openbf/``) to their periodic state with openBF's criterion (``--quick`` skips
 adan56); openBF reports 0.15-0.20 s (cca), 0.8-1.0 s (ibif) and 20-25 s (adan56) on one thread
-of its machine.
+of its machine. The network solver's threads: adan56's step on one thread and on all of
+numba's threads (issue 11: >= 1.7x on two).
 """
 
 from __future__ import annotations
@@ -86,6 +87,19 @@ def to_periodic_state(path: Path) -> tuple[float, int, int]:
     return res.wall_time, int(round(res.series.t[-1] / scen.period)), int(solver.off[-1])
 
 
+def threads_speedup(path: Path, steps: int, repeats: int) -> tuple[float, float, int]:
+    """Wall time per step [s] of a scenario's network on one thread and on all of numba's
+    threads (same steps from the same warm start), and that thread count."""
+    from cosim import scenario
+    from cosim.threads import max_threads
+    per_step = {}
+    for threads in (1, max_threads()):
+        solver = scenario.load(path).solver(threads=threads)
+        solver.advance(10)                          # compile / load, start the FMUs
+        per_step[threads] = seconds_per_step(solver, steps, repeats)
+    return per_step[1], per_step[max_threads()], max_threads()
+
+
 def main(quick: bool = False) -> int:
     steps = 2000 if quick else 20000
     rep = 2 if quick else 5
@@ -102,6 +116,11 @@ def main(quick: bool = False) -> int:
         wall, cycles, cells = to_periodic_state(models / case / f"{case}.yaml")
         print(f"openbf_{case}_to_periodic_state: {wall:.3f} s")
         print(f"openbf_{case}_cycles: {cycles} cycles")
+    one, many, n = threads_speedup(models / "adan56" / "adan56.yaml", 300 if quick else 2000,
+                                   rep)
+    print(f"openbf_adan56_step_one_thread: {one * 1e6:.0f} us")
+    print(f"openbf_adan56_step_{n}_threads: {many * 1e6:.0f} us")
+    print(f"openbf_adan56_threads_speedup: {one / many:.2f} x")
     from cosim.benchmark_coupling import main as coupling
     coupling(quick)
     if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)

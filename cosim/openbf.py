@@ -285,16 +285,18 @@ class OpenBFScenario:
         """A new stopping rule (openBF's: RMS change of the mid-length pressures)."""
         return PeriodicState(self.period, **self._stop_args)
 
-    def solver(self, terminals: str | None = None) -> NetworkSolver:
+    def solver(self, terminals: str | None = None, threads: int | str | None = None
+               ) -> NetworkSolver:
         """A new solver; RCR and resistance outlets run as cosim's FMUs unless ``terminals``
-        is ``"native"`` (see :meth:`cosim.scenario.Scenario.solver`)."""
+        is ``"native"``; ``threads`` as :class:`~cosim.solver.NetworkSolver` (default: auto;
+        see :meth:`cosim.scenario.Scenario.solver`)."""
         from cosim.scenario import start, terminal_network
         self.terminals = terminals or self.default_terminals
         self.run_notes = []
         cfl = min(self.ccfl, 0.9) * CFL_LIMIT[2]
         solver = NetworkSolver(terminal_network(self), self.blood, order=2, limiter="mc",
                                cfl=cfl, friction=self.friction,
-                               initial_flow=self.initial_flow or 0.0)
+                               initial_flow=self.initial_flow or 0.0, threads=threads)
         start(solver, self.initial_state, self.period, self.run_notes)
         return solver
 

@@ -79,20 +79,38 @@ def pack(network: Network, blood: Blood, friction: dict | None = None) -> Packed
         jend.extend(2 * i + side for i, side in j.ends)
         jptr.append(len(jend))
     layout = Layout(off, law, A0, K, P0, fA0, fK, fP0, fgen, np.sqrt(A0), 1.0 / K, np.sqrt(fA0),
-                    fast, periodic, kf, np.array([v.g_sin for v in vessels]),
+                    np.sqrt(K / blood.rho), np.sqrt(blood.rho / K), fast, periodic, kf, np.array([v.g_sin for v in vessels]),
                     np.array([v.dx for v in vessels]), np.array(jptr, dtype=np.int64),
                     np.array(jend, dtype=np.int64), float(blood.rho))
     return Packed(layout, end_kind, end_par, end_st, conditions)
 
 
-def work_arrays(network: Network, layout: Layout) -> Work:
-    """Scratch and outputs of a step for a packed network."""
+def work_arrays(network: Network, layout: Layout, threads: int = 1) -> Work:
+    """Scratch and outputs of a step for a packed network, with its vessels split into
+    ``threads`` blocks (:func:`vessel_blocks`)."""
     nc = int(layout.off[-1])
     nv = len(layout.dx)
     dmax = max([len(j.ends) for j in network.junctions], default=1)
+    blocks = vessel_blocks(layout.off, threads)
     return Work(np.zeros((SCRATCH_ROWS, nc + nv)), *(np.zeros(nc) for _ in range(4)),
                 *(np.zeros(2 * nv) for _ in range(6)), np.zeros((9, dmax)),
-                np.zeros(dmax, dtype=np.int64), np.zeros((dmax, 4)), np.zeros(codes.DIAG_SIZE))
+                np.zeros(dmax, dtype=np.int64), np.zeros((dmax, 4)), np.zeros(codes.DIAG_SIZE),
+                blocks, np.zeros((len(blocks) - 1, 4)))
+
+
+#: the cost of a vessel in a block beyond its cells (ends, slices, calls), in cells
+VESSEL_COST_CELLS = 8
+
+
+def vessel_blocks(off: np.ndarray, n: int) -> np.ndarray:
+    """Split the vessels into at most ``n`` runs of consecutive vessels of about equal cost
+    (cells + VESSEL_COST_CELLS each): the boundaries ``b[0] = 0 < ... < b[-1] = nv``."""
+    nv = len(off) - 1
+    n = max(1, min(n, nv))
+    cost = np.cumsum(np.diff(off) + VESSEL_COST_CELLS)
+    cuts = [int(np.searchsorted(cost, cost[-1] * k / n)) + 1 for k in range(1, n)]
+    bounds = sorted({0, nv, *(min(max(c, 1), nv - 1) for c in cuts)})
+    return np.array(bounds, dtype=np.int64)
 
 
 def face_laws(law, periodic: bool):

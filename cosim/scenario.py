@@ -25,6 +25,7 @@ from cosim.observers import (
 )
 from cosim.physics.blood import Blood
 from cosim.network import Network
+from cosim.threads import max_threads
 from cosim.solver import NetworkSolver
 from cosim.units import to_si
 from cosim.yaml_file import read_yaml
@@ -243,6 +244,7 @@ class NumericsSpec(Strict):
     dt: Optional[Annotated[Time, Field(gt=0)]] = None
     interface: Literal["implicit", "lagged"] = "implicit"
     terminals: Literal["fmu", "native"] = "fmu"
+    threads: Union[Literal["auto"], Annotated[int, Field(ge=1)]] = "auto"
 
 
 class ProbeSpec(Strict):
@@ -577,10 +579,11 @@ class Scenario:
             return StopAfterCycles(self.period, r.cycles)
         return PeriodicState(self.period, r.periodic.tolerance, r.periodic.max_cycles)
 
-    def solver(self, terminals: str | None = None) -> NetworkSolver:
+    def solver(self, terminals: str | None = None, threads: int | str | None = None
+               ) -> NetworkSolver:
         """A new solver in the scenario's initial state. ``terminals``: ``"fmu"`` (RCR and
         resistance ends run as cosim's FMUs) or ``"native"``; default: the file's
-        ``numerics.terminals``. FMU instances are made once per scenario and reset for every
+        ``numerics.terminals``; ``threads``: default the file's ``numerics.threads``. FMU instances are made once per scenario and reset for every
         solver, so a scenario's solvers run one at a time."""
         n = self.spec.numerics
         friction = {v.name: Blood(self.blood.rho, self.blood.mu, spec.profile_order).K_f
@@ -588,9 +591,13 @@ class Scenario:
                     if spec.profile_order is not None}
         self.terminals = terminals or n.terminals
         self.run_notes = []
+        threads = n.threads if threads is None else threads
+        if threads != "auto" and threads > max_threads():
+            raise self._err("more threads than numba's pool has", "numerics.threads",
+                            threads, f"'auto' or 1 .. {max_threads()} (NUMBA_NUM_THREADS)")
         solver = NetworkSolver(terminal_network(self), self.blood, order=n.order,
                                limiter=n.limiter, dt=n.dt, cfl=n.cfl, friction=friction,
-                               interface=n.interface)
+                               interface=n.interface, threads=threads)
         start(solver, self.spec.run.initial_state, self.period, self.run_notes)
         return solver
 

@@ -24,11 +24,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import set_num_threads
 
 from cosim.boundary_conditions import EndCondition, Periodic
 from cosim.errors import InputError, NumericalError
 from cosim.network import END, START, Network
 from cosim.packing import pack, work_arrays
+from cosim.threads import threads_for
 from cosim.numerics import codes
 from cosim.numerics.bundles import Ends, ProbePlan, Scheme
 from cosim.numerics.kinetic import max_wave_speed
@@ -74,7 +76,8 @@ class NetworkSolver:
     def __init__(self, network: Network, blood: Blood, *, order: int = 2,
                  limiter: str = "mc", dt: float | None = None, cfl: float | None = None,
                  initial_pressure=None, initial_flow=0.0,
-                 friction: dict | None = None, interface: str = "implicit"):
+                 friction: dict | None = None, interface: str = "implicit",
+                 threads: int | None = None):
         if order not in CFL_LIMIT:
             raise InputError("unknown scheme order", key="order", value=order, allowed="1 or 2")
         if limiter not in LIMITERS:
@@ -98,7 +101,7 @@ class NetworkSolver:
         self.ends = Ends(self.end_kind, self.end_par, self.end_st)
         # the packed arrays by name (read by the warm start, the observers and the tests)
         (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0, self.fgen,
-         self.rA0, self.iK, self.frA0, self.fast, self.periodic, self.kf, self.gsin, self.dx,
+         self.rA0, self.iK, self.frA0, self.cK, self.icK, self.fast, self.periodic, self.kf, self.gsin, self.dx,
          self.jptr, self.jend) = lay[:-1]
         # state
         nc = int(self.off[-1])
@@ -112,9 +115,10 @@ class NetworkSolver:
                                  source=f"vessel {v.name!r}", key="initial_pressure")
         self.Q = self._per_cell(initial_flow, "initial_flow")
         self.reset_incoming_invariants()
-        self.work = work_arrays(network, lay)
+        self.threads = threads_for(nc, threads)
+        self.work = work_arrays(network, lay, self.threads)
         (self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU, self._eA,
-         self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag) = self.work
+         self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag) = self.work[:15]
         self._diag_scratch = np.zeros(codes.DIAG_SIZE)
         self._work_sampling = self.work._replace(diag=self._diag_scratch)
         self._no_plan = (ProbePlan(*(np.zeros(0, dtype=np.int64),) * 3, np.zeros(0)), 0,
@@ -266,6 +270,8 @@ class NetworkSolver:
             plan, sample_every, samples = self._no_plan
         if comp_samples is None:
             comp_samples = np.zeros((max(len(samples), 1), len(self.ports.probe_comp)))
+        if self.threads > 1:
+            set_num_threads(self.threads)
         status, k, v, where, value = advance(
             self.A, self.Q, self.layout, self.ends, self._series, self.scheme, self.work,
             self.ports, self.dt, m, self.t_start, self.n, sample_every, sample_offset, plan,

@@ -138,10 +138,10 @@ def simulate_network(layout: Layout, conditions: dict[str, EndCondition], blood:
                       for node, c in conditions.items()}
     net = Network.from_nodes(vessels, [(v.start, v.end) for v in layout.vessels], conditions)
     if start is not None:
-        solver = NetworkSolver(net, blood, order=order, limiter="mc",
+        solver = NetworkSolver(net, blood, order=order, limiter="mc", threads=1,
                                initial_pressure=start["P"], initial_flow=start["Q"])
     else:
-        solver = NetworkSolver(net, blood, order=order, limiter="mc")
+        solver = NetworkSolver(net, blood, order=order, limiter="mc", threads=1)
         apply_mean_flow_state(solver, period)
     per = max(1, int(np.ceil(period / sample_interval - 1e-9)))
     interval = period / per

@@ -37,6 +37,8 @@ class Layout(NamedTuple):
     rA0: np.ndarray       # sqrt(A0), 1/K, sqrt(fA0): precomputed for the fused kernels
     iK: np.ndarray
     frA0: np.ndarray
+    cK: np.ndarray        # sqrt(K/rho), sqrt(rho/K) of the cells: the artery kernel's wave speeds
+    icK: np.ndarray
     fast: np.ndarray      # bool[nv]: the vessel takes a fused one-pass kernel
     periodic: np.ndarray  # bool[nv]
     kf: np.ndarray        # float64[nv]: friction coefficient [m^2/s]
@@ -75,6 +77,8 @@ class Work(NamedTuple):
     Jlaw: np.ndarray
     Jwork: np.ndarray
     diag: np.ndarray      # float64[DIAG_SIZE]: diagnostics (codes.DIAG_*)
+    blocks: np.ndarray    # int64[blocks + 1]: vessels of block b: blocks[b] .. blocks[b+1] - 1
+    block_out: np.ndarray  # float64[blocks, 4]: status, vessel, where, rate of each block
 
 
 class ProbePlan(NamedTuple):

@@ -37,9 +37,11 @@ two-stage Heun (SSP-RK2) integrator is in :mod:`cosim.numerics.stepper`. Cells n
 end use zero slopes. Tube-law parameters are piecewise constant per cell, so a continuously
 tapered vessel is represented to first order in its geometry.
 
-**Fast path.** The paper's first-order scheme on a uniform, horizontal vessel needs none of the
-reconstruction: :func:`rhs_first_order_uniform` is the same scheme without it (and a test checks
-that both paths and the numpy twin :mod:`cosim.numerics.kinetic_reference` give the same numbers).
+**Fast paths.** Horizontal arteries (both orders, law jumps included) take :func:`rhs_artery`,
+written in ``r = sqrt(A)`` as vectorised passes; uniform horizontal veins take the fused one-pass
+kernels :func:`rhs_first_order_uniform` (the paper's first-order scheme without the
+reconstruction) and :func:`rhs_second_order_uniform`. Tests check that every path and the numpy
+twin :mod:`cosim.numerics.kinetic_reference` give the same numbers.
 """
 
 from __future__ import annotations
@@ -290,91 +292,184 @@ def rhs_second_order_uniform(A, Q, law, A0, K, P0, rho, kf, dx, limiter, fa_left
     return OK, -1, smax
 
 
+@njit(cache=True, inline="always")
+def _limit_branchless(a, b, mc):
+    """:func:`_limit` written with selects only (no branch), so that a loop over cells
+    vectorises; the same value bit for bit. ``mc``: monotonised central, else minmod."""
+    aa = abs(a)
+    ab = abs(b)
+    lo = aa if aa < ab else ab
+    if mc:
+        m = 0.5 * (a + b)
+        lim = 2.0 * lo
+        am = abs(m)
+        r = math.copysign(am if am < lim else lim, m)
+    else:
+        r = a if aa < ab else b
+    return r if a * b > 0.0 else 0.0
+
+
+_SIXTH = 1.0 / 6.0
+
+
+@njit(cache=True, inline="always")
+def _right_going(r, u, ck, ick):
+    """Right-going half-fluxes (U1, U2) of an artery edge state ``sqrt(A) = r``, ``u``, with
+    ``ck = sqrt(beta/rho)``, ``ick = 1/ck``: ``s = sqrt(3) gamma = ck sqrt(r)``,
+    ``A/s = r sqrt(r) ick`` -- one square root, no division."""
+    sr = math.sqrt(r)
+    s = ck * sr
+    a_s = r * sr * ick
+    mp = max(0.0, u + s)
+    mm = max(0.0, u - s)
+    return 0.25 * a_s * (mp * mp - mm * mm), (a_s * _SIXTH) * (mp * mp * mp - mm * mm * mm)
+
+
+@njit(cache=True, inline="always")
+def _left_going(r, u, ck, ick):
+    """Left-going half-fluxes (V1, V2) of an artery edge state; see :func:`_right_going`."""
+    sr = math.sqrt(r)
+    s = ck * sr
+    a_s = r * sr * ick
+    np_ = min(0.0, u + s)
+    nm = min(0.0, u - s)
+    return 0.25 * a_s * (np_ * np_ - nm * nm), (a_s * _SIXTH) * (np_ * np_ * np_ - nm * nm * nm)
+
+
+# rows of the scratch array used by rhs_artery (cells at [0, n), faces at [0, n])
+_R, _U, _P, _RR, _RL, _UR, _UL, _FA, _FLQ, _FRQ, _SP = range(11)
+
+
 @njit(cache=True)
-def rhs_artery(A, Q, rA0, K, iK, P0, frA0, fK, fP0, fgen, rho, kf, dx, order, limiter, fa_left,
-               fq_left, fa_right, fq_right, dA, dQ):
-    """One stage of the scheme (order 1 or 2) on a horizontal artery, fused into one pass.
+def _artery_cells(A, Q, rA0, K, P0, cK, R, U, P, SP):
+    """r = sqrt(A), u = Q/A, p = P0 + beta (r - sqrt(A0)) and the CFL speed
+    |u| + sqrt(beta r / rho) of every cell. Returns whether some area is not positive."""
+    bad = False
+    for i in range(A.shape[0]):
+        a = A[i]
+        bad |= not (a > 0.0)
+        r = math.sqrt(a)
+        u = Q[i] / a
+        R[i] = r
+        U[i] = u
+        P[i] = P0[i] + K[i] * (r - rA0[i])
+        SP[i] = abs(u) + cK[i] * math.sqrt(r)
+    return bad
+
+
+@njit(cache=True)
+def _artery_edges(R, U, P, iK, mc, RR, RL, UR, UL):
+    """Limited edge states of the interior cells (slopes of p and u, ``r_e = r +- sh/(2 beta)``);
+    the end cells keep zero slopes. Returns whether some edge area is not positive."""
+    n = R.shape[0]
+    bad = False
+    for i in (0, n - 1):
+        RR[i] = RL[i] = R[i]
+        UR[i] = UL[i] = U[i]
+    for i in range(1, n - 1):
+        sh = _limit_branchless(P[i] - P[i - 1], P[i + 1] - P[i], mc)
+        su = _limit_branchless(U[i] - U[i - 1], U[i + 1] - U[i], mc)
+        d = 0.5 * sh * iK[i]
+        RR[i] = R[i] + d
+        RL[i] = R[i] - d
+        UR[i] = U[i] + 0.5 * su
+        UL[i] = U[i] - 0.5 * su
+        bad |= not ((RR[i] > 0.0) & (RL[i] > 0.0))
+    return bad
+
+
+@njit(cache=True)
+def _artery_faces(RR, UR, RL, UL, cK, icK, FA, FLQ, FRQ):
+    """Kinetic fluxes through the interior faces (face j between cells j - 1 and j), as where
+    the tube law does not jump (mass, momentum seen by the left and by the right cell)."""
+    for j in range(1, RR.shape[0]):
+        U1, U2 = _right_going(RR[j - 1], UR[j - 1], cK[j - 1], icK[j - 1])
+        V1, V2 = _left_going(RL[j], UL[j], cK[j], icK[j])
+        FA[j] = U1 + V1
+        FLQ[j] = U2 + V2
+        FRQ[j] = U2 + V2
+
+
+@njit(cache=True)
+def _artery_assemble(FA, FLQ, FRQ, U, kf, dx, dA, dQ):
+    """dA/dt and dQ/dt of every cell from its face fluxes (friction -K_f u included)."""
+    idx = 1.0 / dx
+    for i in range(dA.shape[0]):
+        dA[i] = (FA[i] - FA[i + 1]) * idx
+        dQ[i] = (FRQ[i] - FLQ[i + 1]) * idx - kf * U[i]
+
+
+@njit(cache=True)
+def rhs_artery(A, Q, rA0, K, iK, P0, cK, icK, frA0, fK, fP0, fgen, rho, kf, dx, order, limiter,
+               fa_left, fq_left, fa_right, fq_right, S, f0, dA, dQ):
+    """One stage of the scheme (order 1 or 2) on a horizontal artery.
 
     The same equations as the general path (:func:`edges`, :func:`interior_fluxes`,
     :func:`assemble`), hydrostatic reconstruction included, written in ``r = sqrt(A)``: with
     ``p = P0 + beta (r - sqrt(A0))`` an edge at pressure ``p_e`` has ``r_e = r + (p_e - p)/beta``,
-    ``Pi = beta r^3 / (3 rho)`` and ``sqrt(3) gamma = sqrt(beta r / rho)``, so an edge costs one
-    square root and one division. ``rA0``, ``frA0``: ``sqrt(A0)`` of the cells and of the face
-    laws; ``iK``: ``1/beta`` of the cells. Returns (status, cell, max CFL speed).
+    ``Pi = beta r^3 / (3 rho)`` and ``sqrt(3) gamma = sqrt(beta r / rho)``. ``rA0``, ``frA0``:
+    ``sqrt(A0)`` of the cells and of the face laws; ``iK = 1/beta``, ``cK = sqrt(beta/rho)``,
+    ``icK = 1/cK`` of the cells.
+
+    Written as passes over the cells without branches or carried values (cell values, limited
+    edge states, face fluxes, right-hand side), each in its own function so that the compiler
+    vectorises it; faces where the tube law jumps (``fgen``) are then redone one by one.
+    ``S``: scratch rows, this vessel's faces from column ``f0``.
+    Returns (status, cell, max CFL speed [m/s]).
     """
     n = A.shape[0]
+    m = n + 1
+    R = S[_R][f0:f0 + m]
+    U = S[_U][f0:f0 + m]
+    P = S[_P][f0:f0 + m]
+    FA = S[_FA][f0:f0 + m]
+    FLQ = S[_FLQ][f0:f0 + m]
+    FRQ = S[_FRQ][f0:f0 + m]
+    SP = S[_SP][f0:f0 + n]
+    if _artery_cells(A, Q, rA0, K, P0, cK, R[:n], U[:n], P[:n], SP):
+        for i in range(n):
+            if not (A[i] > 0.0):
+                return FAIL_AREA, i, 0.0
+    smax = 0.0
+    for i in range(n):
+        if SP[i] > smax:
+            smax = SP[i]
+    if order == 2 and n > 2:
+        RR = S[_RR][f0:f0 + n]
+        RL = S[_RL][f0:f0 + n]
+        UR = S[_UR][f0:f0 + n]
+        UL = S[_UL][f0:f0 + n]
+        if _artery_edges(R[:n], U[:n], P[:n], iK, limiter == LIMITER_MC, RR, RL, UR, UL):
+            for i in range(n):
+                if not (RR[i] > 0.0 and RL[i] > 0.0):
+                    return FAIL_EDGE, i, smax
+    else:
+        RR = RL = R[:n]
+        UR = UL = U[:n]
+    _artery_faces(RR, UR, RL, UL, cK, icK, FA, FLQ, FRQ)
     inv3rho = 1.0 / (3.0 * rho)
     irho = 1.0 / rho
-    idx = 1.0 / dx
-    for i in range(n):
-        if not (A[i] > 0.0):
-            return FAIL_AREA, i, 0.0
-    smax = 0.0
-    rc = math.sqrt(A[0])
-    uc = Q[0] / A[0]
-    pc = P0[0] + K[0] * (rc - rA0[0])
-    rn, un, pn = rc, uc, pc
-    if n > 1:
-        rn = math.sqrt(A[1])
-        un = Q[1] / A[1]
-        pn = P0[1] + K[1] * (rn - rA0[1])
-    sh = su = 0.0
-    fa_prev, fq_prev = fa_left, fq_left
-    for i in range(n):
-        kc = K[i]
-        sp = abs(uc) + math.sqrt(kc * rc * irho)
-        if sp > smax:
-            smax = sp
-        r2, u2, p2 = rn, un, pn
-        if i < n - 1:
-            kn = K[i + 1]
-            rr = rc + 0.5 * sh * iK[i]
-            if not rr > 0.0:
-                return FAIL_EDGE, i, smax
-            ur = uc + 0.5 * su
-            shn = sun = 0.0
-            if i + 1 < n - 1:
-                r2 = math.sqrt(A[i + 2])
-                u2 = Q[i + 2] / A[i + 2]
-                p2 = P0[i + 2] + K[i + 2] * (r2 - rA0[i + 2])
-                if order == 2:
-                    shn = _limit(pn - pc, p2 - pn, limiter)
-                    sun = _limit(un - uc, u2 - un, limiter)
-            rl = rn - 0.5 * shn * iK[i + 1]
-            if not rl > 0.0:
-                return FAIL_EDGE, i + 1, smax
-            ul = un - 0.5 * sun
-            j = i + 1
-            if fgen[j]:
-                fk = fK[j]
-                rm = frA0[j] + (pc + 0.5 * sh - fP0[j]) / fk
-                rp = frA0[j] + (pn - 0.5 * shn - fP0[j]) / fk
-                U1 = U2 = V1 = V2 = pim = pip = 0.0
-                if rm > 0.0:
-                    U1, U2, _, _ = half_fluxes_s(rm * rm, ur, math.sqrt(fk * rm * irho))
-                    pim = fk * rm * rm * rm * inv3rho
-                if rp > 0.0:
-                    _, _, V1, V2 = half_fluxes_s(rp * rp, ul, math.sqrt(fk * rp * irho))
-                    pip = fk * rp * rp * rp * inv3rho
-                fa_next = U1 + V1
-                fq = U2 + V2
-                fq_next = fq + kc * rr * rr * rr * inv3rho - pim
-                fq_right_side = fq + kn * rl * rl * rl * inv3rho - pip
-            else:
-                U1, U2, _, _ = half_fluxes_s(rr * rr, ur, math.sqrt(kc * rr * irho))
-                _, _, V1, V2 = half_fluxes_s(rl * rl, ul, math.sqrt(kn * rl * irho))
-                fa_next = U1 + V1
-                fq_next = fq_right_side = U2 + V2
-        else:
-            fa_next, fq_next = fa_right, fq_right
-            fq_right_side = fq_right
-            shn = sun = 0.0
-        dA[i] = (fa_prev - fa_next) * idx
-        dQ[i] = (fq_prev - fq_next) * idx - kf * uc
-        fa_prev, fq_prev = fa_next, fq_right_side
-        rc, uc, pc = rn, un, pn
-        rn, un, pn = r2, u2, p2
-        sh, su = shn, sun
+    for j in range(1, n):
+        if fgen[j]:
+            L = j - 1
+            fk = fK[j]
+            rm = frA0[j] + (P0[L] + K[L] * (RR[L] - rA0[L]) - fP0[j]) / fk
+            rp = frA0[j] + (P0[j] + K[j] * (RL[j] - rA0[j]) - fP0[j]) / fk
+            U1 = U2 = V1 = V2 = pim = pip = 0.0
+            if rm > 0.0:
+                U1, U2, _, _ = half_fluxes_s(rm * rm, UR[L], math.sqrt(fk * rm * irho))
+                pim = fk * rm * rm * rm * inv3rho
+            if rp > 0.0:
+                _, _, V1, V2 = half_fluxes_s(rp * rp, UL[j], math.sqrt(fk * rp * irho))
+                pip = fk * rp * rp * rp * inv3rho
+            FA[j] = U1 + V1
+            FLQ[j] = U2 + V2 + K[L] * RR[L] * RR[L] * RR[L] * inv3rho - pim
+            FRQ[j] = U2 + V2 + K[j] * RL[j] * RL[j] * RL[j] * inv3rho - pip
+    FA[0] = fa_left
+    FRQ[0] = fq_left
+    FA[n] = fa_right
+    FLQ[n] = fq_right
+    _artery_assemble(FA, FLQ, FRQ, U, kf, dx, dA, dQ)
     return OK, -1, smax
 
 

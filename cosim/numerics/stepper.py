@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from cosim._jit import njit
+from cosim._jit import njit, prange
 
 from cosim.numerics.codes import (
     DIAG_COURANT, DIAG_JUNCTION, DIAG_NEWTON, DIAG_NEWTON_MAX, END_JUNCTION, END_PERIODIC,
@@ -180,6 +180,18 @@ def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
     st, v, where, rate = vessel_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports)
     if st != OK:
         return st, v, where, rate
+    st, v, where, r3 = vessel_rhs(A, Q, lay, work, sch.order, sch.limiter, 0,
+                                  lay.off.shape[0] - 1)
+    return st, v, where, max(rate, r3)
+
+
+@njit(cache=True)
+def vessel_rhs(A, Q, lay, work, order, limiter, v0, v1):
+    """Phase 3 for vessels v0 .. v1 - 1: face fluxes and L(U) into work.dA, work.dQ, from the
+    end states of phase 2. Vessels touch only their own cells, faces and scratch columns, so
+    blocks of vessels can run at the same time. Returns (status, vessel, where, max of
+    (|u| + sqrt3 gamma)/dx over the fast vessels [1/s])."""
+    rate = 0.0
     off = lay.off
     law = lay.law
     A0 = lay.A0
@@ -190,11 +202,7 @@ def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
     endU = work.endU
     dA = work.dA
     dQ = work.dQ
-    order = sch.order
-    limiter = sch.limiter
-    nv = off.shape[0] - 1
-    # phase 3: fluxes and right-hand sides, vessel by vessel
-    for v in range(nv):
+    for v in range(v0, v1):
         lo = off[v]
         hi = off[v + 1]
         n = hi - lo
@@ -210,16 +218,17 @@ def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
             far = ar * ur
             fql = fal * ul + pressure_integral(law[v], al, A0[lo], K[lo], rho)
             fqr = far * ur + pressure_integral(law[v], ar, A0[hi - 1], K[hi - 1], rho)
-            if order == 1 and not (law[v] == ARTERY and lay.fgen[f0:f0 + n + 1].any()):
+            if law[v] != ARTERY and order == 1:
                 st, where, smax = rhs_first_order_uniform(
                     A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], rho, kf, dx,
                     fal, fql, far, fqr, dA[lo:hi], dQ[lo:hi])
             elif law[v] == ARTERY:
                 st, where, smax = rhs_artery(
                     A[lo:hi], Q[lo:hi], lay.rA0[lo:hi], K[lo:hi], lay.iK[lo:hi], P0[lo:hi],
-                    lay.frA0[f0:f0 + n + 1], lay.fK[f0:f0 + n + 1], lay.fP0[f0:f0 + n + 1],
-                    lay.fgen[f0:f0 + n + 1], rho, kf, dx, order, limiter, fal, fql, far, fqr,
-                    dA[lo:hi], dQ[lo:hi])
+                    lay.cK[lo:hi], lay.icK[lo:hi], lay.frA0[f0:f0 + n + 1],
+                    lay.fK[f0:f0 + n + 1], lay.fP0[f0:f0 + n + 1], lay.fgen[f0:f0 + n + 1],
+                    rho, kf, dx, order, limiter, fal, fql, far, fqr, work.S, f0, dA[lo:hi],
+                    dQ[lo:hi])
             else:
                 st, where, smax = rhs_second_order_uniform(
                     A[lo:hi], Q[lo:hi], law[v], A0[lo:hi], K[lo:hi], P0[lo:hi], rho, kf,
@@ -243,6 +252,63 @@ def evaluate(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
     return OK, -1, -1, rate
 
 
+
+
+@njit(cache=True)
+def stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt, second, v0, v1):
+    """One stage of the step for vessels v0 .. v1 - 1, after phase 2: L(Ain, Qin) (phase 3),
+    then the stage update of their cells into work.A1, work.Q1: ``U' = U + dt L(U)`` (first
+    stage, ``Ain = A``) or ``U^{n+1} = (U + U' + dt L(U'))/2`` (second, ``Ain = work.A1``).
+    Returns as :func:`vessel_rhs`."""
+    st, v, where, rate = vessel_rhs(Ain, Qin, lay, work, order, limiter, v0, v1)
+    if st != OK:
+        return st, v, where, rate
+    dA = work.dA
+    dQ = work.dQ
+    A1 = work.A1
+    Q1 = work.Q1
+    if second:
+        for i in range(lay.off[v0], lay.off[v1]):
+            A1[i] = 0.5 * (A[i] + A1[i] + dt * dA[i])
+            Q1[i] = 0.5 * (Q[i] + Q1[i] + dt * dQ[i])
+    else:
+        for i in range(lay.off[v0], lay.off[v1]):
+            A1[i] = A[i] + dt * dA[i]
+            Q1[i] = Q[i] + dt * dQ[i]
+    return OK, -1, -1, rate
+
+
+@njit(cache=True, parallel=True)
+def stage_threads(A, Q, Ain, Qin, lay, work, order, limiter, dt, second):
+    """:func:`stage_block` over the vessel blocks ``work.blocks`` on numba's threads (one block
+    per thread); the first failing block (in vessel order) is reported."""
+    blocks = work.blocks
+    out = work.block_out
+    nb = blocks.shape[0] - 1
+    for b in prange(nb):
+        st, v, where, rate = stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt, second,
+                                         blocks[b], blocks[b + 1])
+        out[b, 0] = st
+        out[b, 1] = v
+        out[b, 2] = where
+        out[b, 3] = rate
+    rate = 0.0
+    for b in range(nb):
+        if out[b, 0] != OK:
+            return int(out[b, 0]), int(out[b, 1]), int(out[b, 2]), rate
+        rate = max(rate, out[b, 3])
+    return OK, -1, -1, rate
+
+
+@njit(cache=True)
+def stage(A, Q, Ain, Qin, lay, work, sch, dt, second):
+    """A stage over the whole network: on one thread, or on the vessel blocks' threads."""
+    if work.blocks.shape[0] <= 2:
+        return stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter, dt, second, 0,
+                           lay.off.shape[0] - 1)
+    return stage_threads(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter, dt, second)
+
+
 @njit(cache=True)
 def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0, sample_every,
             sample_offset, plan, samples, comp_samples):
@@ -264,46 +330,53 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
     nc = A.shape[0]
     ne = ends.kind.shape[0]
     off = lay.off
-    dA = work.dA
-    dQ = work.dQ
     A1 = work.A1
     Q1 = work.Q1
     qsum = work.qsum
     diag = work.diag
     external = ports.mode[1] != 0
+    has_vein = False
+    for v in range(off.shape[0] - 1):
+        has_vein |= lay.law[v] != ARTERY
     for k in range(n_steps):
         t_n = t_start + (n0 + k) * dt
         st = gather_inputs(ports, k)
         if st != OK:
             return st, k, ports.comp_end[ports.comp_ptr[ports.fail[0]]] // 2, ports.fail[0], \
                 math.nan
-        st, v, where, rate = evaluate(A, Q, lay, ends, series[:, k], 0.0, t_n, sch, work, ports)
+        st, v, where, rate = vessel_ends(A, Q, lay, ends, series[:, k], 0.0, t_n, sch, work,
+                                         ports)
         if st != OK:
             return st, k, v, where, math.nan
-        courant = dt * rate
+        st, v, where, r3 = stage(A, Q, A, Q, lay, work, sch, dt, False)
+        if st != OK:
+            return st, k, v, where, math.nan
+        courant = dt * max(rate, r3)
         if courant > diag[DIAG_COURANT]:
             diag[DIAG_COURANT] = courant
         if courant > sch.cfl_limit:
-            return FAIL_CFL, k, -1, -1, rate
+            return FAIL_CFL, k, -1, -1, max(rate, r3)
         for e in range(ne):
             qsum[e] = work.endA[e] * work.endU[e]
-        for i in range(nc):
-            A1[i] = A[i] + dt * dA[i]
-            Q1[i] = Q[i] + dt * dQ[i]
         if sch.order == 2:
-            st, v, where, rate = evaluate(A1, Q1, lay, ends, series[:, k + 1], dt, t_n, sch,
+            st, v, where, _ = vessel_ends(A1, Q1, lay, ends, series[:, k + 1], dt, t_n, sch,
                                           work, ports)
             if st != OK:
                 return st, k, v, where, math.nan
-            for i in range(nc):
-                A1[i] = 0.5 * (A[i] + A1[i] + dt * dA[i])
-                Q1[i] = 0.5 * (Q[i] + Q1[i] + dt * dQ[i])
+            st, v, where, _ = stage(A, Q, A1, Q1, lay, work, sch, dt, True)
+            if st != OK:
+                return st, k, v, where, math.nan
             for e in range(ne):
                 qsum[e] = 0.5 * (qsum[e] + work.endA[e] * work.endU[e])
-        for vv in range(off.shape[0] - 1):
-            for i in range(off[vv], off[vv + 1]):
-                if not (area_in_range(lay.law[vv], A1[i], lay.A0[i]) and math.isfinite(Q1[i])):
-                    return FAIL_AREA, k, vv, i - off[vv], A1[i]
+        bad = has_vein
+        for i in range(nc):      # the arteries' range (A > 0, Q finite), vectorised
+            bad |= not ((A1[i] > 0.0) & (abs(Q1[i]) < math.inf))
+        if bad:
+            for vv in range(off.shape[0] - 1):
+                for i in range(off[vv], off[vv + 1]):
+                    if not (area_in_range(lay.law[vv], A1[i], lay.A0[i])
+                            and math.isfinite(Q1[i])):
+                        return FAIL_AREA, k, vv, i - off[vv], A1[i]
         if not external:
             st = commit_components(ports, t_n, dt, sch.order)
             if st != OK:

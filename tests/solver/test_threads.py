@@ -1,0 +1,85 @@
+"""Stepping on threads: vessel blocks give the same numbers as one thread, bit for bit, and a
+failure in any block is reported as on one thread."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cosim.boundary_conditions import RCR, Flow, PeriodicTable, Resistance
+from cosim.errors import InputError, NumericalError
+from cosim.network import Network
+from cosim.packing import vessel_blocks
+from cosim.physics import Blood
+from cosim.solver import NetworkSolver
+from cosim.threads import max_threads, threads_for
+from cosim.vessel import Vessel
+
+
+def _mixed_network():
+    """Every kind of vessel kernel: plain and stenosed arteries (fused kernel, with and without
+    law jumps), an inclined artery (general path) and veins, joined at two junctions."""
+    a = math.pi * 0.004**2
+    t = np.linspace(0.0, 1.0, 201)
+    q = np.where(t < 0.3, 1e-4 * np.sin(np.pi * t / 0.3), 0.0)
+    vessels = [
+        Vessel.artery("aorta", 0.08, 2e-3, a, 4e7),
+        Vessel.artery("stenosed", 0.06, 2e-3, lambda x: a * (1 - 0.4 * (abs(x - 0.03) < 0.01)),
+                      4e7),
+        Vessel.artery("inclined", 0.05, 2e-3, 0.5 * a, 6e7, inclination=0.3),
+        Vessel.vein("vein_a", 0.04, 2e-3, 2 * a, 60.0),
+        Vessel.vein("vein_b", 0.04, 2e-3, 2 * a, 60.0),
+    ]
+    nodes = [("in", "j1"), ("j1", "o1"), ("j1", "j2"), ("j2", "o2"), ("j2", "o3")]
+    conds = {"in": Flow(PeriodicTable(t, q)), "o1": RCR(2e7, 2e8, 5e-9),
+             "o2": Resistance(3e7), "o3": Resistance(3e7)}
+    return Network.from_nodes(vessels, nodes, conds)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_threads_give_the_one_thread_numbers_bit_for_bit(order):
+    runs = []
+    for threads in range(1, min(3, max_threads()) + 1):
+        s = NetworkSolver(_mixed_network(), Blood(), order=order, dt=2e-5, threads=threads)
+        assert len(s.work.blocks) - 1 == threads
+        s.advance(400)
+        runs.append(s)
+    for s in runs[1:]:
+        np.testing.assert_array_equal(s.A, runs[0].A)
+        np.testing.assert_array_equal(s.Q, runs[0].Q)
+        np.testing.assert_array_equal(s.vol, runs[0].vol)
+        np.testing.assert_array_equal(s.diag, runs[0].diag)
+
+
+@pytest.mark.parametrize("bad_vessel", [0, 4])
+def test_a_failure_in_any_block_names_its_vessel(bad_vessel):
+    messages = []
+    for threads in (1, min(2, max_threads())):
+        s = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=threads)
+        s.advance(5)
+        s.A[s.off[bad_vessel] + 3] = -1e-6
+        with pytest.raises(NumericalError) as err:
+            s.advance(1)
+        messages.append(str(err.value))
+    assert messages[0] == messages[1]
+    assert s.names[bad_vessel] in messages[0]
+
+
+def test_vessel_blocks_are_consecutive_and_balanced():
+    off = np.cumsum([0, 74, 47, 9, 30, 100, 5, 5, 200])
+    for n in range(1, 12):
+        b = vessel_blocks(off, n)
+        assert b[0] == 0 and b[-1] == 8 and np.all(np.diff(b) > 0) and len(b) - 1 <= n
+    cost = np.diff(off) + 8
+    halves = [cost[:i].sum() for i in vessel_blocks(off, 2)]
+    assert abs(halves[1] - (cost.sum() - halves[1])) <= cost.max()
+    assert list(vessel_blocks(np.array([0, 126]), 2)) == [0, 1]
+
+
+def test_thread_counts():
+    assert threads_for(500, None) == 1 and threads_for(500, "auto") == 1
+    assert 1 <= threads_for(10**6, "auto") <= max_threads()
+    assert threads_for(500, 1) == 1
+    for bad in (0, -1, max_threads() + 1, 1.5, "two", True):
+        with pytest.raises(InputError, match="threads"):
+            threads_for(500, bad)

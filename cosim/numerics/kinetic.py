@@ -336,6 +336,16 @@ def _left_going(r, u, ck, ick):
     return 0.25 * a_s * (np_ * np_ - nm * nm), (a_s * _SIXTH) * (np_ * np_ * np_ - nm * nm * nm)
 
 
+@njit(cache=True, fastmath={"nnan", "nsz"})
+def _largest(x):
+    """max(0, max(x)), vectorised: the flags let the compiler reorder the comparisons. For a NaN
+    among x the result is unspecified; the state update after the stage then stops the run."""
+    m = 0.0
+    for i in range(x.shape[0]):
+        m = x[i] if x[i] > m else m
+    return m
+
+
 # rows of the scratch array used by rhs_artery (cells at [0, n), faces at [0, n])
 _R, _U, _P, _RR, _RL, _UR, _UL, _FA, _FLQ, _FRQ, _SP = range(11)
 
@@ -400,6 +410,31 @@ def _artery_assemble(FA, FLQ, FRQ, U, kf, dx, dA, dQ):
 
 
 @njit(cache=True)
+def _artery_jumps(RR, UR, RL, UL, rA0, K, P0, frA0, fK, fP0, fgen, rho, FA, FLQ, FRQ):
+    """The fluxes through the faces where the tube law jumps (``fgen``), by the hydrostatic
+    reconstruction: both edge states mapped to the face law at their edge pressures, and each
+    side's momentum flux corrected by ``Pi_cell(A_edge) - Pi*(A_face)``."""
+    inv3rho = 1.0 / (3.0 * rho)
+    irho = 1.0 / rho
+    for j in range(1, RR.shape[0]):
+        if fgen[j]:
+            L = j - 1
+            fk = fK[j]
+            rm = frA0[j] + (P0[L] + K[L] * (RR[L] - rA0[L]) - fP0[j]) / fk
+            rp = frA0[j] + (P0[j] + K[j] * (RL[j] - rA0[j]) - fP0[j]) / fk
+            U1 = U2 = V1 = V2 = pim = pip = 0.0
+            if rm > 0.0:
+                U1, U2, _, _ = half_fluxes_s(rm * rm, UR[L], math.sqrt(fk * rm * irho))
+                pim = fk * rm * rm * rm * inv3rho
+            if rp > 0.0:
+                _, _, V1, V2 = half_fluxes_s(rp * rp, UL[j], math.sqrt(fk * rp * irho))
+                pip = fk * rp * rp * rp * inv3rho
+            FA[j] = U1 + V1
+            FLQ[j] = U2 + V2 + K[L] * RR[L] * RR[L] * RR[L] * inv3rho - pim
+            FRQ[j] = U2 + V2 + K[j] * RL[j] * RL[j] * RL[j] * inv3rho - pip
+
+
+@njit(cache=True)
 def rhs_artery(A, Q, rA0, K, iK, P0, cK, icK, frA0, fK, fP0, fgen, rho, kf, dx, order, limiter,
                fa_left, fq_left, fa_right, fq_right, S, f0, dA, dQ):
     """One stage of the scheme (order 1 or 2) on a horizontal artery.
@@ -430,10 +465,7 @@ def rhs_artery(A, Q, rA0, K, iK, P0, cK, icK, frA0, fK, fP0, fgen, rho, kf, dx, 
         for i in range(n):
             if not (A[i] > 0.0):
                 return FAIL_AREA, i, 0.0
-    smax = 0.0
-    for i in range(n):
-        if SP[i] > smax:
-            smax = SP[i]
+    smax = _largest(SP)
     if order == 2 and n > 2:
         RR = S[_RR][f0:f0 + n]
         RL = S[_RL][f0:f0 + n]
@@ -447,24 +479,11 @@ def rhs_artery(A, Q, rA0, K, iK, P0, cK, icK, frA0, fK, fP0, fgen, rho, kf, dx, 
         RR = RL = R[:n]
         UR = UL = U[:n]
     _artery_faces(RR, UR, RL, UL, cK, icK, FA, FLQ, FRQ)
-    inv3rho = 1.0 / (3.0 * rho)
-    irho = 1.0 / rho
+    jumps = False
     for j in range(1, n):
-        if fgen[j]:
-            L = j - 1
-            fk = fK[j]
-            rm = frA0[j] + (P0[L] + K[L] * (RR[L] - rA0[L]) - fP0[j]) / fk
-            rp = frA0[j] + (P0[j] + K[j] * (RL[j] - rA0[j]) - fP0[j]) / fk
-            U1 = U2 = V1 = V2 = pim = pip = 0.0
-            if rm > 0.0:
-                U1, U2, _, _ = half_fluxes_s(rm * rm, UR[L], math.sqrt(fk * rm * irho))
-                pim = fk * rm * rm * rm * inv3rho
-            if rp > 0.0:
-                _, _, V1, V2 = half_fluxes_s(rp * rp, UL[j], math.sqrt(fk * rp * irho))
-                pip = fk * rp * rp * rp * inv3rho
-            FA[j] = U1 + V1
-            FLQ[j] = U2 + V2 + K[L] * RR[L] * RR[L] * RR[L] * inv3rho - pim
-            FRQ[j] = U2 + V2 + K[j] * RL[j] * RL[j] * RL[j] * inv3rho - pip
+        jumps |= fgen[j]
+    if jumps:
+        _artery_jumps(RR, UR, RL, UL, rA0, K, P0, frA0, fK, fP0, fgen, rho, FA, FLQ, FRQ)
     FA[0] = fa_left
     FRQ[0] = fq_left
     FA[n] = fa_right

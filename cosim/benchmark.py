@@ -22,6 +22,7 @@ from cosim.boundary_conditions import RCR, Flow, PeriodicTable
 from cosim.observers import Probe, StopAfterCycles
 from cosim.physics.blood import Blood
 from cosim.run import run
+from cosim.numerics.kinetic import max_wave_speed
 from cosim.solver import VesselSolver  # one-vessel network
 from cosim.vessel import Vessel
 
@@ -100,6 +101,23 @@ def threads_speedup(path: Path, steps: int, repeats: int) -> tuple[float, float,
     return per_step[1], per_step[max_threads()], max_threads()
 
 
+def local_time_stepping_gain(path: Path, steps: int = 2000) -> tuple[float, float]:
+    """What local time stepping could save on a network, from its state after ``steps``
+    steps: the ratio of cell-steps with one global step to those with each vessel at its own
+    CFL step (ideal), and with each vessel at the largest power-of-two multiple of the global
+    step below its own (the usual multirate scheme)."""
+    from cosim import scenario
+    s = scenario.load(path).solver("native", threads=1)
+    s.advance(steps)
+    cells = np.diff(s.off)
+    dt = np.array([s.dx[v] / max_wave_speed(s.A[s.cells(v)], s.Q[s.cells(v)], s.law[v],
+                                            s.A0[s.cells(v)], s.K[s.cells(v)], s.blood.rho)
+                   for v in range(len(cells))])
+    ratio = dt / dt.min()
+    levels = np.floor(np.log2(ratio))
+    return cells.sum() / (cells / ratio).sum(), cells.sum() / (cells / 2.0**levels).sum()
+
+
 def main(quick: bool = False) -> int:
     steps = 2000 if quick else 20000
     rep = 2 if quick else 5
@@ -121,6 +139,9 @@ def main(quick: bool = False) -> int:
     print(f"openbf_adan56_step_one_thread: {one * 1e6:.0f} us")
     print(f"openbf_adan56_step_{n}_threads: {many * 1e6:.0f} us")
     print(f"openbf_adan56_threads_speedup: {one / many:.2f} x")
+    ideal, power2 = local_time_stepping_gain(models / "adan56" / "adan56.yaml")
+    print(f"openbf_adan56_local_time_stepping_ideal_gain: {ideal:.2f} x")
+    print(f"openbf_adan56_local_time_stepping_power_of_two_gain: {power2:.2f} x")
     from cosim.benchmark_coupling import main as coupling
     coupling(quick)
     if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)

@@ -10,6 +10,7 @@ change. cosim's kernels therefore share one cache folder named by a hash of all 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -24,7 +25,7 @@ _base = os.environ.get("NUMBA_CACHE_DIR") or str(
     Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "cosim" / "numba")
 numba.config.CACHE_DIR = str(Path(_base) / SOURCE_HASH)
 
-njit = numba.njit
+njit = functools.partial(numba.njit, _nrt=False)
 
 COMPILE_NOTE = "compiling kernels, once per machine, ~20-60 s (longer on a busy machine)"
 

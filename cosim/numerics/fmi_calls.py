@@ -111,27 +111,58 @@ _c_deriv2 = _caller("ppnpnpp")            # fmi2GetDirectionalDerivative
 _c_deriv3 = _caller("ppnpnpnpn")          # fmi3GetDirectionalDerivative
 
 
+@intrinsic
+def _store_u32(typingctx, addr, value):
+    """``*(uint32_t*)addr = value``: a value reference into the scratch array, without an
+    array view (a view costs more than the FMI call it prepares)."""
+    def codegen(context, builder, signature, llargs):
+        ptr = builder.inttoptr(llargs[0], _I32.as_pointer())
+        builder.store(builder.trunc(llargs[1], _I32), ptr)
+        return context.get_dummy_value()
+    return types.void(types.int64, types.int64), codegen
+
+
+@intrinsic
+def _load_u8(typingctx, addr):
+    """``*(uint8_t*)addr`` (an FMI 3.0 Boolean written by the FMU)."""
+    def codegen(context, builder, signature, llargs):
+        ptr = builder.inttoptr(llargs[0], ir.IntType(8).as_pointer())
+        return builder.zext(builder.load(ptr), _I64)
+    return types.int64(types.int64), codegen
+
+
+# byte offsets in a component's scratch array (float64[8])
+_VALUE = 0        # the value set or read
+_VR = 8           # its value reference (uint32)
+_FLAGS = 16       # fmi3DoStep: eventHandlingNeeded, terminateSimulation, earlyReturn (bool)
+_LAST_TIME = 32   # fmi3DoStep: lastSuccessfulTime
+_DVR_OUT = 40     # directional derivative: value references of the unknown ...
+_DVR_IN = 44      # ... and of the known (uint32)
+_SEED = 48        # the seed, 1
+_DERIV = 56       # the derivative
+
+
 @njit(cache=True)
 def fmi_set(version, fn, inst, vr, value, scratch):
     """Set one real input (value reference ``vr``) to ``value``. ``scratch``: float64[8]
     work array (slots 0-1 hold the value and the reference)."""
+    base = scratch.ctypes.data
     scratch[0] = value
-    vrs = scratch[1:2].view(np.uint32)
-    vrs[0] = np.uint32(vr)
+    _store_u32(base + _VR, vr)
     if version == FMI2:
-        return _c_p_p_n_p(fn[FN_SET], inst, vrs.ctypes.data, 1, scratch.ctypes.data)
-    return _c_p_p_n_p_n(fn[FN_SET], inst, vrs.ctypes.data, 1, scratch.ctypes.data, 1)
+        return _c_p_p_n_p(fn[FN_SET], inst, base + _VR, 1, base + _VALUE)
+    return _c_p_p_n_p_n(fn[FN_SET], inst, base + _VR, 1, base + _VALUE, 1)
 
 
 @njit(cache=True)
 def fmi_get(version, fn, inst, vr, scratch):
     """Read one real variable; returns (status, value)."""
-    vrs = scratch[1:2].view(np.uint32)
-    vrs[0] = np.uint32(vr)
+    base = scratch.ctypes.data
+    _store_u32(base + _VR, vr)
     if version == FMI2:
-        st = _c_p_p_n_p(fn[FN_GET], inst, vrs.ctypes.data, 1, scratch.ctypes.data)
+        st = _c_p_p_n_p(fn[FN_GET], inst, base + _VR, 1, base + _VALUE)
     else:
-        st = _c_p_p_n_p_n(fn[FN_GET], inst, vrs.ctypes.data, 1, scratch.ctypes.data, 1)
+        st = _c_p_p_n_p_n(fn[FN_GET], inst, base + _VR, 1, base + _VALUE, 1)
     return st, scratch[0]
 
 
@@ -141,12 +172,11 @@ def fmi_step(version, fn, inst, t, h, scratch):
     step that returns early (``earlyReturn``) or asks to terminate counts as Discard."""
     if version == FMI2:
         return _c_p_d_d_b(fn[FN_STEP], inst, t, h, 0)
-    flags = scratch[2:4].view(np.uint8)  # eventHandlingNeeded, terminate, earlyReturn
-    flags[:] = 0
-    st = _c_p_d_d_b_p_p_p_p(fn[FN_STEP], inst, t, h, 0, flags[0:].ctypes.data,
-                            flags[1:].ctypes.data, flags[2:].ctypes.data,
-                            scratch[4:5].ctypes.data)
-    if st == 0 and (flags[1] != 0 or flags[2] != 0):
+    base = scratch.ctypes.data
+    _store_u32(base + _FLAGS, 0)
+    st = _c_p_d_d_b_p_p_p_p(fn[FN_STEP], inst, t, h, 0, base + _FLAGS, base + _FLAGS + 1,
+                            base + _FLAGS + 2, base + _LAST_TIME)
+    if st == 0 and (_load_u8(base + _FLAGS + 1) != 0 or _load_u8(base + _FLAGS + 2) != 0):
         return 2
     return st
 
@@ -167,14 +197,14 @@ def fmi_set_state(version, fn, inst, handle):
 @njit(cache=True)
 def fmi_derivative(version, fn, inst, vr_out, vr_in, scratch):
     """d(out)/d(in) by the FMU's directional derivative; returns (status, value)."""
-    vrs = scratch[5:6].view(np.uint32)
-    vrs[0] = np.uint32(vr_out)
-    vrs[1] = np.uint32(vr_in)
+    base = scratch.ctypes.data
+    _store_u32(base + _DVR_OUT, vr_out)
+    _store_u32(base + _DVR_IN, vr_in)
     scratch[6] = 1.0
     if version == FMI2:
-        st = _c_deriv2(fn[FN_DERIV], inst, vrs[0:].ctypes.data, 1, vrs[1:].ctypes.data, 1,
-                       scratch[6:].ctypes.data, scratch[7:].ctypes.data)
+        st = _c_deriv2(fn[FN_DERIV], inst, base + _DVR_OUT, 1, base + _DVR_IN, 1, base + _SEED,
+                       base + _DERIV)
     else:
-        st = _c_deriv3(fn[FN_DERIV], inst, vrs[0:].ctypes.data, 1, vrs[1:].ctypes.data, 1,
-                       scratch[6:].ctypes.data, 1, scratch[7:].ctypes.data, 1)
+        st = _c_deriv3(fn[FN_DERIV], inst, base + _DVR_OUT, 1, base + _DVR_IN, 1, base + _SEED,
+                       1, base + _DERIV, 1)
     return st, scratch[7]

@@ -125,6 +125,20 @@ def value_names(model: LumpedModel) -> list[str]:
             + [f"der({v.name})" for v in model.states])
 
 
+def jacobian_is_constant(model: LumpedModel, blocks: str) -> bool:
+    """Whether the Jacobian blocks depend on the parameters only, not on x or u (true for
+    every linear model): ``blocks`` "fx" is df/dx (the step propagator h phi1(h df/dx) then
+    changes only with h and p), "xu" is df/dx, df/du, dg/dx and dg/du together (the
+    directional derivatives with respect to states and inputs)."""
+    x, u = model.x, model.u
+    if blocks == "fx":
+        jac = [ca.jacobian(model.ode, x)]
+    else:
+        jac = [ca.jacobian(e, v) for e in (model.ode, model.out) for v in (x, u)]
+    xu = ca.vertcat(x, u)
+    return not any(xu.numel() > 0 and j.numel() > 0 and ca.depends_on(j, xu) for j in jac)
+
+
 DATA_SYMBOLS = ("names", "descr", "start", "has_min", "has_max", "min", "max", "check_msg",
                 "nominal_x")
 CASADI_SYMBOLS = ("ode", "out", "jac", "x0", "chk")
@@ -148,6 +162,10 @@ def write_model_data(model: LumpedModel, out: Path, sizes: dict[str, int], guid:
         f"#define CM_NP {np_}", f"#define CM_NU {nu}", f"#define CM_NX {nx}",
         f"#define CM_NY {ny}", f"#define CM_NCHK {nchk}",
         f"#define CM_GUID {_c_string(guid)}",
+        "/* 1: df/dx depends on the parameters only (the step propagator is cached by (h, p)) */",
+        f"#define CM_JFX_CONST {int(jacobian_is_constant(model, 'fx'))}",
+        "/* 1: df/dx, df/du, dg/dx, dg/du depend on the parameters only (cached by p) */",
+        f"#define CM_JXU_CONST {int(jacobian_is_constant(model, 'xu'))}",
         f"#define CM_SZ_ARG {sizes['arg']}", f"#define CM_SZ_RES {sizes['res']}",
         f"#define CM_SZ_IW {sizes['iw']}", f"#define CM_SZ_W {sizes['w']}",
         "/* every symbol shared between the C files of this FMU starts with CM_PREFIX */",

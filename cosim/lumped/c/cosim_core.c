@@ -89,6 +89,9 @@ void cm_defaults(cm_instance* inst) {
   inst->states_set = 0;
   inst->n_steps = 0;
   inst->n_rhs = 0;
+  inst->phi_valid = 0;
+  inst->n_phi = 0;
+  inst->jxu_valid = 0;
 }
 
 static int all_finite(const double* a, int n) {
@@ -161,11 +164,28 @@ static int eval_jac(cm_instance* inst) {
   inst->res[3] = inst->jgp;
   inst->res[4] = inst->jgu;
   inst->res[5] = inst->jgx;
+  inst->jxu_valid = 0;
   if (cm_jac(inst->arg, inst->res, inst->iw, inst->w, 0)) {
     cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the Jacobian failed");
     return CM_ERROR;
   }
+#if CM_JXU_CONST
+  memcpy(inst->jxu_key, inst->v + CM_OFF_P, sizeof(double) * CM_NP);
+  inst->jxu_valid = 1;
+#endif
   return CM_OK;
+}
+
+/* The Jacobian blocks with respect to x and u (jfu, jfx, jgu, jgx) at the current values:
+ * kept from the last evaluation if they depend on the parameters only (CM_JXU_CONST) and the
+ * parameters are unchanged; the blocks with respect to p are then not up to date. */
+static int jac_xu(cm_instance* inst) {
+#if CM_JXU_CONST
+  if (inst->jxu_valid &&
+      memcmp(inst->jxu_key, inst->v + CM_OFF_P, sizeof(double) * CM_NP) == 0)
+    return CM_OK;
+#endif
+  return eval_jac(inst);
 }
 
 /* a parameter value within its bounds, or an error message */
@@ -271,8 +291,9 @@ int cm_enter_init(cm_instance* inst, double start_time) {
   return CM_OK;
 }
 
-/* Checks of the parameter set as a whole (the model's assert statements). */
-static int run_checks(cm_instance* inst, const double* p, const char* context) {
+/* Checks of the parameter set as a whole (the model's assert statements); messages start
+ * with "fname: " unless fname is NULL. */
+static int run_checks(cm_instance* inst, const double* p, const char* fname) {
   int i, bad = 0;
   if (CM_NCHK == 0) return CM_OK;
   inst->arg[0] = p;
@@ -280,8 +301,8 @@ static int run_checks(cm_instance* inst, const double* p, const char* context) {
   if (cm_chk(inst->arg, inst->res, inst->iw, inst->w, 0)) return CM_ERROR;
   for (i = 0; i < CM_NCHK; i++) {
     if (!(inst->chk[i] > 0.5)) {
-      cm_logf(inst, CM_ERROR, "logStatusError", "%sinvalid parameters: %s", context,
-              cm_check_msg[i]);
+      cm_logf(inst, CM_ERROR, "logStatusError", "%s%sinvalid parameters: %s",
+              fname ? fname : "", fname ? ": " : "", cm_check_msg[i]);
       bad = 1;
     }
   }
@@ -289,7 +310,7 @@ static int run_checks(cm_instance* inst, const double* p, const char* context) {
 }
 
 int cm_exit_init(cm_instance* inst) {
-  if (run_checks(inst, inst->v + CM_OFF_P, "") != CM_OK) return CM_ERROR;
+  if (run_checks(inst, inst->v + CM_OFF_P, NULL) != CM_OK) return CM_ERROR;
   inst->dirty = 1;
   if (update(inst) != CM_OK) return CM_ERROR;
   if (!all_finite(inst->v, CM_NV)) {
@@ -303,11 +324,50 @@ int cm_exit_init(cm_instance* inst) {
 static int expm_pade(int n, const double* a, double* e, double* x, double* num, double* den,
                      int* piv);
 
+/* The step propagator Phi = h phi1(h A) for the step size h, from the cache if neither h nor
+ * its key (the parameters, or df/dx: CM_STEP_KEY) changed since it was computed. Phi is the
+ * top-right block of expm([[h A, h I], [0, 0]]) (size 2 NX, column-major). */
+static int propagator(cm_instance* inst, double h) {
+  int i, j;
+  const int nx = CM_NX, na = CM_NA;
+#if CM_JFX_CONST
+  const double* key = inst->v + CM_OFF_P;
+#else
+  const double* key = inst->jfx;
+  if (eval_jac(inst) != CM_OK) return CM_ERROR;
+#endif
+  if (inst->phi_valid && inst->phi_h == h &&
+      memcmp(inst->phi_key, key, sizeof(double) * CM_STEP_KEY) == 0)
+    return CM_OK;
+#if CM_JFX_CONST
+  if (jac_xu(inst) != CM_OK) return CM_ERROR;
+#endif
+  inst->phi_valid = 0;
+  for (j = 0; j < na; j++)
+    for (i = 0; i < na; i++) {
+      double a = 0.0;
+      if (i < nx && j < nx) a = h * inst->jfx[i + j * nx];
+      else if (i < nx && j == i + nx) a = h;
+      inst->ma[i + j * na] = a;
+    }
+  if (expm_pade(na, inst->ma, inst->me, inst->m1, inst->m2, inst->m3, inst->piv) != 0 ||
+      !all_finite(inst->me, na * na)) {
+    cm_logf(inst, CM_ERROR, "logStatusError",
+            "doStep: matrix exponential failed at t = %g (step size %g)", inst->time, h);
+    return CM_ERROR;
+  }
+  for (j = 0; j < nx; j++)
+    for (i = 0; i < nx; i++) inst->phi[i + j * nx] = inst->me[i + (nx + j) * na];
+  memcpy(inst->phi_key, key, sizeof(double) * CM_STEP_KEY);
+  inst->phi_h = h;
+  inst->phi_valid = 1;
+  inst->n_phi++;
+  return CM_OK;
+}
+
 int cm_do_step(cm_instance* inst, double t, double h) {
   int i, j;
-  double fs;
-  const int na = CM_NA;
-  double x_before[CM_NX + 1];
+  double x_before[CM_NX + 1], dx[CM_NX + 1];
   if (!isfinite(t) || !isfinite(h) || h < 0) {
     cm_logf(inst, CM_ERROR, "logStatusError",
             "doStep: invalid communication point %g or step size %g", t, h);
@@ -324,31 +384,15 @@ int cm_do_step(cm_instance* inst, double t, double h) {
   }
   for (i = 0; i < CM_NX; i++) x_before[i] = inst->v[CM_OFF_X + i];
   if (CM_NX > 0 && h > 0) {
-    inst->dirty = 1;
+    /* f(x, u, p): up to date unless an input, the state or the time changed (dirty) */
     if (update(inst) != CM_OK) return CM_ERROR;
-    if (eval_jac(inst) != CM_OK) return CM_ERROR;
-    /* augmented matrix [[h A, b], [0, 0]] (column-major) with b = h f / fs: the top-right
-     * block of its exponential, phi1(h A) b, is linear in b, so b is scaled to unit size
-     * and the result multiplied by fs; then the number of squarings depends on h A only. */
-    fs = 0.0;
-    for (i = 0; i < CM_NX; i++)
-      if (fabs(h * inst->v[CM_OFF_DX + i]) > fs) fs = fabs(h * inst->v[CM_OFF_DX + i]);
-    if (fs == 0.0) fs = 1.0;
-    for (j = 0; j < na; j++)
-      for (i = 0; i < na; i++) {
-        double a = 0.0;
-        if (i < CM_NX && j < CM_NX) a = h * inst->jfx[i + j * CM_NX];
-        else if (i < CM_NX && j == CM_NX) a = h * inst->v[CM_OFF_DX + i] / fs;
-        inst->ma[i + j * na] = a;
-      }
-    if (!isfinite(fs) ||
-        expm_pade(na, inst->ma, inst->me, inst->m1, inst->m2, inst->m3, inst->piv) != 0 ||
-        !all_finite(inst->me, na * na)) {
-      cm_logf(inst, CM_ERROR, "logStatusError", "doStep: matrix exponential failed at t = %g",
-              inst->time);
-      return CM_ERROR;
+    if (propagator(inst, h) != CM_OK) return CM_ERROR;
+    for (i = 0; i < CM_NX; i++) {
+      double s = 0.0;
+      for (j = 0; j < CM_NX; j++) s += inst->phi[i + j * CM_NX] * inst->v[CM_OFF_DX + j];
+      dx[i] = s;
     }
-    for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += fs * inst->me[i + CM_NX * na];
+    for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += dx[i];
   }
   inst->dirty = 1;
   if (update(inst) != CM_OK || !all_finite(inst->v, CM_NV)) {
@@ -390,6 +434,7 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
                    const unsigned int* known, size_t nk, const double* dv_known,
                    double* dv_unknown, const char* fname) {
   size_t a, b;
+  int wrt_p = 0;
   if ((nu > 0 && (unknown == NULL || dv_unknown == NULL)) ||
       (nk > 0 && (known == NULL || dv_known == NULL))) {
     cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
@@ -411,12 +456,14 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
               "%s: value reference %u is not a parameter, input or state", fname, known[b]);
       return CM_ERROR;
     }
+    if (c < CM_OFF_U) wrt_p = 1;
     if (!isfinite(dv_known[b])) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: seed %zu is not finite", fname, b);
       return CM_ERROR;
     }
   }
-  if (update(inst) != CM_OK || eval_jac(inst) != CM_OK) return CM_ERROR;
+  if (update(inst) != CM_OK || (wrt_p ? eval_jac(inst) : jac_xu(inst)) != CM_OK)
+    return CM_ERROR;
   for (a = 0; a < nu; a++) {
     double s = 0.0, e;
     for (b = 0; b < nk; b++)
@@ -493,6 +540,7 @@ typedef struct cm_snapshot {
   uint32_t magic; /* CM_STATE_MAGIC while alive */
   const struct cm_snapshot* self;
   const void* model_tag;
+  const cm_instance* owner; /* the instance whose getFMUstate took it; NULL if deserialized */
   int mode;
   int dirty;
   int states_set;
@@ -513,15 +561,21 @@ static int bad_state(cm_instance* inst, const char* fname, const char* why) {
   return CM_ERROR;
 }
 
-/* the values of a state, whatever its origin, are those a run of this FMU can reach */
-static int validate_values(cm_instance* inst, int mode, double time, const double* v,
-                           const char* fname) {
-  int i;
+/* the mode of a state is one this instance can be in */
+static int validate_mode(cm_instance* inst, int mode, const char* fname) {
   if (mode < CM_MODE_INSTANTIATED || mode > CM_MODE_TERMINATED)
     return bad_state(inst, fname, "invalid mode in the state");
   if (inst->is_cosim ? (mode == CM_MODE_EVENT || mode == CM_MODE_CONT) : mode == CM_MODE_STEP)
     return bad_state(inst, fname, "the state belongs to an instance of the other interface "
                      "(Co-Simulation / Model Exchange)");
+  return CM_OK;
+}
+
+/* the values of a state, whatever its origin, are those a run of this FMU can reach */
+static int validate_values(cm_instance* inst, int mode, double time, const double* v,
+                           const char* fname) {
+  int i;
+  if (validate_mode(inst, mode, fname) != CM_OK) return CM_ERROR;
   if (!isfinite(time)) return bad_state(inst, fname, "the time in the state is not finite");
   for (i = 0; i < CM_NV; i++) {
     if (!isfinite(v[i])) {
@@ -532,11 +586,9 @@ static int validate_values(cm_instance* inst, int mode, double time, const doubl
   }
   for (i = 0; i < CM_NP; i++)
     if (check_parameter(inst, i, v[i], fname) != CM_OK) return CM_ERROR;
-  if (mode != CM_MODE_INSTANTIATED && mode != CM_MODE_INIT) {
-    char context[160];
-    snprintf(context, sizeof context, "%s: ", fname);
-    if (run_checks(inst, v + CM_OFF_P, context) != CM_OK) return CM_ERROR;
-  }
+  if (mode != CM_MODE_INSTANTIATED && mode != CM_MODE_INIT &&
+      run_checks(inst, v + CM_OFF_P, fname) != CM_OK)
+    return CM_ERROR;
   return CM_OK;
 }
 
@@ -545,6 +597,7 @@ static void snapshot_take(const cm_instance* inst, cm_snapshot* s) {
   s->magic = CM_STATE_MAGIC;
   s->self = s;
   s->model_tag = model_tag;
+  s->owner = inst;
   s->mode = (int)inst->mode;
   s->dirty = inst->dirty;
   s->states_set = inst->states_set;
@@ -566,15 +619,24 @@ int cm_state_get(cm_instance* inst, void** state, const char* fname) {
   return CM_OK;
 }
 
+/* A state that this instance took itself (getFMUstate) holds values this instance had: it is
+ * restored as it was, outputs included, after a check of its mode only (the address of a freed
+ * instance may be reused by a new one of the other interface). Any other state (another
+ * instance's, a deserialized one) is validated in full first, and its outputs are computed
+ * again. */
 int cm_state_set(cm_instance* inst, void* state, const char* fname) {
   cm_snapshot* s = check_snapshot(state);
+  int own;
   if (s == NULL) return bad_state(inst, fname, "not a state of this model");
-  if (validate_values(inst, s->mode, s->time, s->v, fname) != CM_OK) return CM_ERROR;
+  own = s->owner == inst;
+  if (own ? validate_mode(inst, s->mode, fname) != CM_OK
+          : validate_values(inst, s->mode, s->time, s->v, fname) != CM_OK)
+    return CM_ERROR;
   inst->mode = (cm_mode)s->mode;
   inst->time = s->time;
   inst->states_set = s->states_set;
   memcpy(inst->v, s->v, sizeof inst->v);
-  inst->dirty = 1;
+  inst->dirty = own ? s->dirty : 1;
   return CM_OK;
 }
 
@@ -709,6 +771,7 @@ int cm_state_deserialize(cm_instance* inst, const unsigned char* buf, size_t siz
   tmp.magic = CM_STATE_MAGIC;
   tmp.self = s;
   tmp.model_tag = model_tag;
+  tmp.owner = NULL;
   *s = tmp;
   *state = s;
   return CM_OK;
@@ -793,7 +856,7 @@ static int expm_pade(int n, const double* a, double* e, double* x, double* num, 
       den[i] += sg * c[k] * e[i];
     }
     if (k < 6) {
-      double tmp[CM_NA * CM_NA]; /* e = e * x */
+      double tmp[CM_NA * CM_NA + 1]; /* e = e * x */
       matmul(n, e, x, tmp);
       for (i = 0; i < n * n; i++) e[i] = tmp[i];
     }

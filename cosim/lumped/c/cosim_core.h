@@ -12,12 +12,19 @@
  * variable); FMI 2.0 declares no value reference 0.
  *
  * Integrator (cm_do_step): exponential Rosenbrock-Euler, with the inputs held constant
- * over the communication step:  x(t+h) = x + h phi1(h A) f(x, u, p),  A = df/dx(x, u, p),
- * phi1(z) = (e^z - 1)/z, evaluated exactly as a block of the matrix exponential
- * expm([[h A, h f], [0, 0]]) (scaling and squaring, diagonal Pade approximant of degree 6).
- * For a linear time-invariant model (all cosim models) this is the exact solution for
- * inputs constant over the step, whatever the stiffness; for a nonlinear model it is
+ * over the communication step:  x(t+h) = x + Phi f(x, u, p),  Phi = h phi1(h A),
+ * A = df/dx(x, u, p), phi1(z) = (e^z - 1)/z. Phi is the top-right block of the matrix
+ * exponential expm([[h A, h I], [0, 0]]) (scaling and squaring, diagonal Pade approximant of
+ * degree 6). For a linear time-invariant model (all cosim models) this is the exact solution
+ * for inputs constant over the step, whatever the stiffness; for a nonlinear model it is
  * second order and L-stable.
+ * Phi is cached: it is computed again only when the step size h or A changes. Whether A can
+ * change is known when the FMU is generated: if df/dx depends on the parameters only
+ * (CM_JFX_CONST, cm_model_data.h: every linear model) the cache is keyed by (h, p) and a step
+ * costs one evaluation of f and g and a mat-vec; otherwise df/dx is evaluated on every step and
+ * the cache is keyed by (h, df/dx). Keys are compared bit for bit. Likewise, if the Jacobian
+ * blocks with respect to x and u depend on the parameters only (CM_JXU_CONST), a directional
+ * derivative with respect to states and inputs reuses them while p is unchanged.
  *
  * Symbols: every function and table shared between the C files of one FMU is renamed
  * with the model's prefix CM_PREFIX (cm_model_data.h: model identifier, FMI version and
@@ -70,7 +77,18 @@
 #define CM_OFF_Y (CM_OFF_X + CM_NX)
 #define CM_OFF_DX (CM_OFF_Y + CM_NY)
 #define CM_NV (CM_OFF_DX + CM_NX)
-#define CM_NA (CM_NX + 1)  /* size of the augmented matrix of the step */
+#define CM_NA (2 * CM_NX)  /* size of the augmented matrix of the step propagator */
+#ifndef CM_JFX_CONST
+#define CM_JFX_CONST 0
+#endif
+#ifndef CM_JXU_CONST
+#define CM_JXU_CONST 0
+#endif
+#if CM_JFX_CONST
+#define CM_STEP_KEY CM_NP          /* the propagator is keyed by the parameters ... */
+#else
+#define CM_STEP_KEY (CM_NX * CM_NX)  /* ... or by df/dx */
+#endif
 
 /* status codes: identical numbers in FMI 2 and FMI 3 for OK..Fatal */
 #define CM_OK 0
@@ -119,10 +137,20 @@ typedef struct cm_instance {
   double jfp[CM_NX * CM_NP + 1], jfu[CM_NX * CM_NU + 1], jfx[CM_NX * CM_NX + 1];
   double jgp[CM_NY * CM_NP + 1], jgu[CM_NY * CM_NU + 1], jgx[CM_NY * CM_NX + 1];
   double chk[CM_NCHK + 1];
-  /* scratch of the step: augmented matrix and its exponential */
-  double ma[CM_NA * CM_NA], me[CM_NA * CM_NA], m1[CM_NA * CM_NA], m2[CM_NA * CM_NA],
-      m3[CM_NA * CM_NA];
-  int piv[CM_NA];
+  /* CM_JXU_CONST: jfu, jfx, jgu, jgx hold the values for the parameters jxu_key if jxu_valid */
+  int jxu_valid;
+  double jxu_key[CM_NP + 1];
+  /* the step propagator Phi = h phi1(h A) (NX x NX, column-major), valid if phi_valid, for
+   * the step size phi_h and the key phi_key (parameters or df/dx, see CM_STEP_KEY) */
+  int phi_valid;
+  double phi_h;
+  double phi_key[CM_STEP_KEY + 1];
+  double phi[CM_NX * CM_NX + 1];
+  /* scratch of the propagator: augmented matrix and its exponential */
+  double ma[CM_NA * CM_NA + 1], me[CM_NA * CM_NA + 1], m1[CM_NA * CM_NA + 1],
+      m2[CM_NA * CM_NA + 1], m3[CM_NA * CM_NA + 1];
+  int piv[CM_NA + 1];
+  unsigned long long n_phi;    /* propagator evaluations (cache misses) */
   unsigned long long n_steps;  /* counters */
   unsigned long long n_rhs;
 } cm_instance;

@@ -28,7 +28,13 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
 * **commit**: the component steps from ``t_n`` with the input that the vessel actually delivered
   over the step (``x_1`` for order 1, ``(x_1 + x_2) / 2`` for Heun's order 2). For a flow port
   this is the face flow through the end, so the volume that left the vessel is the volume the
-  component received (conservation to round-off).
+  component received (conservation to round-off). Its outputs and feedthrough ``D`` become the
+  next step's reference. ``D`` is read again after every step until it has repeated to
+  ``AFFINE_RTOL`` on ``AFFINE_STEPS`` reads (a linear component: it is a constant); from then
+  on it is read every ``AFFINE_RECHECK`` steps only, and any change returns to every step.
+
+FMI calls per step and component with one port, once the response is affine: get state, set,
+doStep, get, set state (the trial), set, doStep, get (the commit); 8, or 9 when ``D`` is read.
 
 *Lagged* (explicit) exchange, for comparison: both stages see ``y = y_n`` (slope 0), and only the
 commit steps the FMU: the textbook Jacobi exchange, first order in the step.
@@ -69,7 +75,8 @@ NUM_Y_PREV = 9     # output of the previous trial
 NUM_Y_TRIAL = 10   # output of the current trial (or of the commit step)
 NUM_SETTLED = 11   # consecutive steps whose secant slope repeated the previous one
 NUM_DT = 12        # the step size the slope NUM_S belongs to
-NUM_SIZE = 13
+NUM_D_SAME = 13    # consecutive reads of the feedthrough that repeated the previous one
+NUM_SIZE = 14
 
 # counters of a component (rows of PortData.comp_count)
 CNT_CALLS = 0      # FMI calls
@@ -344,21 +351,27 @@ def commit_components(ports, t, dt, order):
 @njit(cache=True)
 def reference_from_outputs(ports, c):
     """After a kept step of component c: its port outputs and feedthrough (directional
-    derivative, where the FMU provides it) become the reference response."""
+    derivative, where the FMU provides it; kept without a call while it is seen to be
+    constant, see the module doc) become the reference response."""
     ver = ports.comp_version[c]
     fn = ports.comp_fn[c]
     inst = ports.comp_inst[c]
+    recheck = ports.comp_count[c, CNT_STEPS] % AFFINE_RECHECK == 0
     for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
         e = ports.comp_end[p]
         num = ports.end_num[e]
         num[NUM_X_REF] = num[NUM_X_TRIAL]
         num[NUM_Y_REF] = num[NUM_Y_TRIAL]
-        if ports.comp_deriv[c]:
+        if ports.comp_deriv[c] and (recheck or num[NUM_D_SAME] < AFFINE_STEPS):
             st, d = fmi_derivative(ver, fn, inst, ports.end_vr[e, 1], ports.end_vr[e, 0],
                                    ports.comp_scratch[c])
             ports.comp_count[c, CNT_CALLS] += 1
             if st >= 2:
                 return _failed(ports, c, CALL_DERIV, st)
+            if abs(d - num[NUM_D]) <= AFFINE_RTOL * abs(num[NUM_D]):
+                num[NUM_D_SAME] += 1
+            else:
+                num[NUM_D_SAME] = 0
             num[NUM_D] = d
     return OK
 

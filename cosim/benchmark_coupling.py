@@ -6,7 +6,14 @@
 * ``fmu_rcr_coupling_per_step``: what an FMU terminal adds to a vessel step inside cosim's
   compiled loop -- the step time of a 150-cell artery with the RCR FMU minus the same with the
   native RCR (the set, step and get calls, the trial step with rollback of the interface solve,
-  the feedthrough); target <= 1.5x the C driver's figure;
+  the feedthrough); target <= 1.5x the C driver's figure. The two runs alternate in short
+  rounds and each keeps its best round, so that a busy machine slows both alike;
+* ``fmu_rcr_coupling_per_step_10_cells``: the same on a 10-cell artery, whose own step is
+  short, so that the difference is less at the mercy of the machine's noise;
+* ``fmu_rcr_exchange_per_step``: the same exchange alone (second-stage interface solve and
+  commit of the RCR FMU port, order 2) in a compiled loop with the vessel state frozen: the
+  FMI calls plus the port logic and the end's Newton solve, without the vessel's noise;
+* ``fmu_rcr_fmi_calls_per_step``: FMI calls per vessel step of that port (a count, not a time);
 * ``openbf_ibif_fmu_terminals`` / ``..._native_terminals``: openBF's aortic bifurcation to its
   periodic state with the RCR outlets as FMUs and native (target ratio <= 1.2);
 * ``hepatic_liver_cycle``: one cardiac cycle of the hepatic network with the liver FMU
@@ -62,25 +69,83 @@ def c_driver_ns(fmu: Path, inp: str, out: str, n: int = 200_000, h: float = 1e-4
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def coupling_ns_per_step(steps: int = 20_000, repeats: int = 5) -> tuple[float, float]:
-    """(ns per step added by an RCR FMU terminal, ns per step of the native run) on a
-    150-cell artery, order 2, dt = 5e-5 s."""
-    from cosim.benchmark import _solver, seconds_per_step
+def _artery(n_cells: int, kind: str):
+    """The benchmark artery (order 2, dt = 5e-5 s) ending in a native RCR or the RCR FMU
+    with the same parameters, 200 steps in."""
+    from cosim.benchmark import _solver
     from cosim.components import Component, FMUComponent, Port
     from cosim.components.library import model_fmu
-    best = {}
-    for kind in ("native", "fmu"):
-        s = _solver(150, 2, dt=5e-5)
-        if kind == "fmu":
-            from cosim.solver import VesselSolver
-            r = s.conditions[1]
-            port = Port(Component(FMUComponent(model_fmu("Cosim.Terminals.RCR"), "rcr",
-                                               {"R_p": r.R_p, "R_d": r.R_d, "C": r.C})),
-                        flow="Q_in", pressure="P_in")
-            s = VesselSolver(s.vessel, s.blood, s.left, port, order=2, dt=5e-5)
-        s.advance(200)
-        best[kind] = seconds_per_step(s, steps, repeats) * 1e9
+    from cosim.solver import VesselSolver
+    s = _solver(n_cells, 2, dt=5e-5)
+    if kind == "fmu":
+        r = s.conditions[1]
+        port = Port(Component(FMUComponent(model_fmu("Cosim.Terminals.RCR"), "rcr",
+                                           {"R_p": r.R_p, "R_d": r.R_d, "C": r.C})),
+                    flow="Q_in", pressure="P_in")
+        s = VesselSolver(s.vessel, s.blood, s.left, port, order=2, dt=5e-5)
+    s.advance(200)
+    return s
+
+
+def coupling_ns_per_step(steps: int = 20_000, repeats: int = 5,
+                         n_cells: int = 150) -> tuple[float, float]:
+    """(ns per step added by an RCR FMU terminal, ns per step of the native run) on a
+    150-cell artery, order 2, dt = 5e-5 s: native and FMU runs of ``steps`` steps alternate in
+    ``4 * repeats`` rounds of a quarter of that, and each keeps its best round."""
+    solvers = {kind: _artery(n_cells, kind) for kind in ("native", "fmu")}
+    best = {kind: math.inf for kind in solvers}
+    chunk = max(1, steps // 4)
+    for _ in range(4 * repeats):
+        for kind, s in solvers.items():
+            t0 = time.perf_counter()
+            s.advance(chunk)
+            best[kind] = min(best[kind], (time.perf_counter() - t0) / chunk * 1e9)
     return best["fmu"] - best["native"], best["native"]
+
+
+def _exchange_loop():
+    from cosim._jit import njit
+    from cosim.numerics import ports as P
+
+    @njit(cache=False)
+    def loop(n, ports, t, dt, lay, ends, work, order):
+        for _ in range(n):
+            for c in range(ports.comp_version.shape[0]):
+                st, _it = P.solve_interface(c, ports, t, dt, lay.off, lay.law, lay.A0, lay.K,
+                                            lay.P0, lay.rho, ends.kind, ends.par, ends.st,
+                                            work.eA, work.eU, work.endA, work.endU)
+                if st != 0:
+                    return st
+            st = P.commit_components(ports, t, dt, order)
+            if st != 0:
+                return st
+            t += dt
+        return 0
+    return loop
+
+
+def exchange_ns_per_step(steps: int = 20_000, repeats: int = 5) -> tuple[float, float]:
+    """(ns per step of the RCR FMU port's exchange -- second-stage interface solve and commit --
+    with the vessel state frozen, FMI calls per step), best of ``repeats`` runs."""
+    from cosim.numerics import ports as P
+    s = _artery(10, "fmu")
+    loop = _exchange_loop()
+    args = (s.ports, s.layout, s.ends, s.work, s.order)
+    t = s.t
+    best = math.inf
+    count0 = s.ports.comp_count[0].copy()
+    if loop(10, args[0], t, s.dt, *args[1:]) != 0:   # compile
+        raise RuntimeError("exchange benchmark: the interface solve failed")
+    t += 10 * s.dt
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        st = loop(steps, args[0], t, s.dt, *args[1:])
+        best = min(best, time.perf_counter() - t0)
+        if st != 0:
+            raise RuntimeError("exchange benchmark: the interface solve failed")
+        t += steps * s.dt
+    d = s.ports.comp_count[0] - count0
+    return best / steps * 1e9, d[P.CNT_CALLS] / d[P.CNT_STEPS]
 
 
 def periodic_wall(path: Path, terminals: str) -> float:
@@ -169,6 +234,12 @@ def main(quick: bool = False):
     print(f"fmu_rcr_coupling_per_step: {added / 1000:.3f} us")
     print(f"fmu_rcr_coupling_vs_c_driver: {added / c_ns:.2f} x")
     print(f"vessel_150_cells_order2_step: {native / 1000:.3f} us")
+    added10, native10 = coupling_ns_per_step(5000 if quick else 20_000, rep, n_cells=10)
+    print(f"fmu_rcr_coupling_per_step_10_cells: {added10 / 1000:.3f} us")
+    print(f"vessel_10_cells_order2_step: {native10 / 1000:.3f} us")
+    exch, calls = exchange_ns_per_step(5000 if quick else 20_000, rep)
+    print(f"fmu_rcr_exchange_per_step: {exch / 1000:.3f} us")
+    print(f"fmu_rcr_fmi_calls_per_step: {calls:.2f} calls")
     ibif = REPO / "scenarios" / "openbf" / "boileau2015" / "ibif" / "ibif.yaml"
     w_fmu, w_nat = periodic_wall(ibif, "fmu"), periodic_wall(ibif, "native")
     print(f"openbf_ibif_fmu_terminals_to_periodic_state: {w_fmu:.3f} s")

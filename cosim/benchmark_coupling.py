@@ -18,6 +18,8 @@
   periodic state with the RCR outlets as FMUs and native (target ratio <= 1.2);
 * ``hepatic_liver_cycle``: one cardiac cycle of the hepatic network with the liver FMU
   (``scenarios/paper_abdominal_aorta_liver.yaml``; target <= 0.1 s);
+  ``hepatic_network_native_terminals_one_cycle``: the same network with native RCR ends
+  everywhere (``paper_abdominal_aorta_hepatic.yaml``): what the vessels alone take;
 * ``fmi_<call>_rcr``: each FMI call of the RCR FMU from compiled code (set, get, doStep, get and
   set FMU state, directional derivative), the parts of the coupling's cost.
 """
@@ -148,32 +150,45 @@ def exchange_ns_per_step(steps: int = 20_000, repeats: int = 5) -> tuple[float, 
     return best / steps * 1e9, d[P.CNT_CALLS] / d[P.CNT_STEPS]
 
 
-def periodic_wall(path: Path, terminals: str) -> float:
+def periodic_walls(path: Path, terminals: tuple[str, ...], repeats: int = 2) -> dict[str, float]:
+    """Wall time [s] of the scenario's run to its periodic state with each kind of
+    ``terminals``; the kinds alternate, best of ``repeats`` runs each."""
     from cosim import scenario
     from cosim.run import run
     scen = scenario.load(path)
-    s = scen.solver(terminals=terminals)
-    s.advance(2)
-    scen = scenario.load(path)
-    s = scen.solver(terminals=terminals)
-    res = run(s, probes=scen.probes(), stop=scen.stop, sample_interval=scen.sample_interval,
-              period=scen.period)
-    return res.wall_time
+    best = {kind: math.inf for kind in terminals}
+    for kind in terminals:           # compile / load the kernels
+        scen.solver(terminals=kind).advance(2)
+    for _ in range(repeats):
+        for kind in terminals:
+            s = scen.solver(terminals=kind)
+            res = run(s, probes=scen.probes(), stop=scen.stop,
+                      sample_interval=scen.sample_interval, period=scen.period)
+            best[kind] = min(best[kind], res.wall_time)
+    return best
 
 
-def liver_cycle_seconds(repeats: int = 3) -> float:
+def periodic_wall(path: Path, terminals: str) -> float:
+    return periodic_walls(path, (terminals,), 1)[terminals]
+
+
+def cycle_seconds(path: Path, terminals: str | None = None, repeats: int = 3) -> float:
+    """Wall time [s] of one cardiac cycle of a scenario, best of ``repeats``."""
     from cosim import scenario
     from cosim.observers import StopAfterCycles
     from cosim.run import run
-    path = REPO / "scenarios" / "paper_abdominal_aorta_liver.yaml"
     best = math.inf
     scen = scenario.load(path)
     for _ in range(repeats + 1):
-        s = scen.solver()
+        s = scen.solver(terminals=terminals)
         res = run(s, probes=scen.probes(), stop=StopAfterCycles(scen.period, 1),
                   sample_interval=scen.sample_interval, period=scen.period)
         best = min(best, res.wall_time)
     return best
+
+
+def liver_cycle_seconds(repeats: int = 3) -> float:
+    return cycle_seconds(REPO / "scenarios" / "paper_abdominal_aorta_liver.yaml", None, repeats)
 
 
 def _fmi_loop_source():
@@ -241,10 +256,13 @@ def main(quick: bool = False):
     print(f"fmu_rcr_exchange_per_step: {exch / 1000:.3f} us")
     print(f"fmu_rcr_fmi_calls_per_step: {calls:.2f} calls")
     ibif = REPO / "scenarios" / "openbf" / "boileau2015" / "ibif" / "ibif.yaml"
-    w_fmu, w_nat = periodic_wall(ibif, "fmu"), periodic_wall(ibif, "native")
+    walls = periodic_walls(ibif, ("fmu", "native"), rep)
+    w_fmu, w_nat = walls["fmu"], walls["native"]
     print(f"openbf_ibif_fmu_terminals_to_periodic_state: {w_fmu:.3f} s")
     print(f"openbf_ibif_native_terminals_to_periodic_state: {w_nat:.3f} s")
     print(f"openbf_ibif_fmu_vs_native: {w_fmu / w_nat:.2f} x")
     print(f"hepatic_network_liver_fmu_one_cycle: {liver_cycle_seconds(rep):.3f} s")
+    hepatic = REPO / "scenarios" / "paper_abdominal_aorta_hepatic.yaml"
+    print(f"hepatic_network_native_terminals_one_cycle: {cycle_seconds(hepatic, 'native', rep):.3f} s")
     for name, ns in fmi_call_ns(20_000 if quick else 100_000).items():
         print(f"fmi_{name}_rcr: {ns:.0f} ns")

@@ -118,3 +118,21 @@ def test_a_cfl_redo_with_an_fmu_terminal_equals_the_native_one():
         changes.append(s.dt_changes)
     assert changes[0] > 0 and changes[0] == changes[1]
     assert np.max(np.abs(res[0] - res[1])) < 1e-10 * np.max(np.abs(res[0]))
+
+
+@pytest.mark.parametrize("fmi", ["2.0", "3.0"])
+def test_an_affine_terminal_costs_eight_fmi_calls_per_step(fmi):
+    """Order 2, implicit exchange, RCR FMU: once the response is known to be affine, a step is
+    get state, set, doStep, get, set state (the trial), set, doStep, get (the commit): 8 calls.
+    Every AFFINE_RECHECK = 32 steps a second trial (set, doStep, get, set state) re-verifies the
+    slope and the feedthrough is read again (1 call): 8 * 320 + 10 * 5 calls in 320 steps, once
+    the start (slope and feedthrough seen to repeat) is over."""
+    from cosim.numerics import ports as P
+    s = cca_solver(rcr_port(fmi), order=2, dt=1e-4, dx=4e-3)
+    s.advance(352)
+    before = s.ports.comp_count[0].copy()
+    s.advance(320)
+    d = s.ports.comp_count[0] - before
+    assert d[P.CNT_STEPS] == 320
+    assert d[P.CNT_TRIALS] == 320 + 10
+    assert d[P.CNT_CALLS] == 8 * 320 + 10 * 5

@@ -12,6 +12,7 @@ from cosim.network import Network
 from cosim.packing import vessel_blocks
 from cosim.physics import Blood
 from cosim.solver import NetworkSolver
+from cosim import threads
 from cosim.threads import max_threads, threads_for
 from cosim.vessel import Vessel
 
@@ -76,9 +77,15 @@ def test_vessel_blocks_are_consecutive_and_balanced():
     assert list(vessel_blocks(np.array([0, 126]), 2)) == [0, 1]
 
 
-def test_thread_counts():
+def test_thread_counts(monkeypatch):
     assert threads_for(500, None) == 1 and threads_for(500, "auto") == 1
     assert 1 <= threads_for(10**6, "auto") <= max_threads()
+    monkeypatch.setattr(threads, "available_cores", lambda: 2)
+    monkeypatch.setattr(threads, "max_threads", lambda: 2)
+    monkeypatch.setattr(threads.os, "getloadavg", lambda: (0.1, 0.1, 0.1))
+    assert threads_for(10**6, "auto") == 2 and threads_for(3000, "auto") == 1
+    monkeypatch.setattr(threads.os, "getloadavg", lambda: (3.0, 3.0, 3.0))  # busy cores
+    assert threads_for(10**6, "auto") == 1
     assert threads_for(500, 1) == 1
     for bad in (0, -1, max_threads() + 1, 1.5, "two", True):
         with pytest.raises(InputError, match="threads"):

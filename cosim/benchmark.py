@@ -80,7 +80,10 @@ def cardiac_cycle_seconds(repeats: int) -> float:
 def to_periodic_state(path: Path) -> tuple[float, int, int]:
     """Wall time [s], cycles and cells of a scenario run to its periodic state."""
     from cosim import scenario
-    scenario.load(path).solver().advance(2)        # compile (or load from cache) first
+    from cosim.observers import StopAtTime
+    scen = scenario.load(path)                    # load every kernel a run uses from the cache
+    run(scen.solver(), probes=scen.probes(), stop=StopAtTime(2 * scen.sample_interval),
+        sample_interval=scen.sample_interval, period=scen.period)
     scen = scenario.load(path)
     solver = scen.solver()
     res = run(solver, probes=scen.probes(), stop=scen.stop, sample_interval=scen.sample_interval,

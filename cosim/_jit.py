@@ -30,8 +30,22 @@ COMPILE_NOTE = "compiling kernels, once per machine, ~20-60 s (longer on a busy 
 
 
 def cache_is_warm() -> bool:
-    """Whether the compiled stepping kernel is in the cache (else the first run compiles)."""
-    return any(Path(numba.config.CACHE_DIR).glob("numerics_*/stepper.advance-*.nbi"))
+    """Whether the cache holds the stepping kernel compiled from *this* checkout's sources for
+    this CPU (else the first run compiles).
+
+    numba files a cache entry under the source's folder path and checks the source file's
+    time stamp and the CPU when loading it: an entry of another checkout (same sources, other
+    folder), of an older file or of another CPU is not used, so it does not count here."""
+    from cosim.numerics.stepper import advance
+    try:
+        index = advance._cache._cache_file._load_index()   # {} if the source stamp differs
+        from numba.core.registry import cpu_target
+        magic = cpu_target.target_context.codegen().magic_tuple()
+        return any(key[1] == magic for key in index)
+    except AttributeError:      # numba's cache internals changed: look for the index file
+        from numba.core.caching import _CacheLocator
+        folder = _CacheLocator.get_suitable_cache_subpath(advance.py_func.__code__.co_filename)
+        return any((Path(numba.config.CACHE_DIR) / folder).glob("stepper.advance-*.nbi"))
 
 
 def warm_up() -> float:

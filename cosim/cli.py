@@ -1,6 +1,7 @@
 """The ``cosim`` command.
 
     cosim run SCENARIO --out DIR      run a scenario file, write waveforms, summary and plots
+                                      (--no-plots: no waveforms.png)
     cosim build-fmus [--out DIR]      build the 0-D organ-model FMUs from modelica/
     cosim compare SCENARIO... --out DIR --show QUANTITY...   scenarios side by side
     cosim benchmark [--quick]         print speed figures, one per line: 'name: value unit'
@@ -19,15 +20,23 @@ DIR itself is refused or a refused scenario would replace an earlier run's resul
 
 from __future__ import annotations
 
-import argparse
-import contextlib
-import sys
-import time
-from pathlib import Path
+import os
 
-from cosim import __version__
-from cosim.errors import CosimError, InputError, NumericalError
-from cosim.interrupts import Interrupted, Interrupts
+# numpy's OpenBLAS keeps a worker thread per core that spin-waits after every BLAS call; cosim's
+# hot loop is compiled code without BLAS and a cohort already runs a process per core: one BLAS
+# thread, set before numpy is first imported (inherited by worker processes; a value the user
+# set wins)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import contextlib  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from cosim import __version__  # noqa: E402
+from cosim.errors import CosimError, InputError, NumericalError  # noqa: E402
+from cosim.interrupts import Interrupted, Interrupts  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -131,7 +140,8 @@ def _run(args, interrupts: Interrupts) -> int:
     code = interrupts.exit_code if result.status == "interrupted" else EXIT[result.status]
     with interrupts.deferred(raise_pending=False):
         written = _written(write_result, result, folder,
-                           plots=scen.plots and result.status != "interrupted",
+                           plots=scen.plots and not args.no_plots
+                           and result.status != "interrupted",
                            extra_summary={**extra, "exit_code": code})
     if result.status == "interrupted":
         print(f"cosim: {result.stop.reason}; the samples so far are in {folder.given}/ "
@@ -305,6 +315,9 @@ def main(argv=None) -> int:
                    help="run even if the estimated cost (cells x steps) or memory passes the "
                         "limits (cosim/limits.py)")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    p.add_argument("--no-plots", action="store_true",
+                   help="no waveforms.png (the data files only; same as output.plots: false in "
+                        "the scenario); the plot is drawn after the data files are written")
     p.add_argument("--terminals", choices=["fmu", "native"], default=None,
                    help="RCR and resistance ends as cosim's FMUs (default) or native; "
                         "default: the scenario's numerics.terminals")

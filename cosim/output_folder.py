@@ -130,10 +130,13 @@ class OutputFolder:
         """Files of an earlier run of cosim's that are still here as it wrote them."""
         return sorted(n for n in self._own if n != MANIFEST)
 
-    def commit(self, files: dict[str, Path]) -> list[Path]:
+    def commit(self, files: dict[str, Path], *, add: bool = False) -> list[Path]:
         """Move the written temporary files into place under their names (``summary.json``
         last), remove the earlier run's files that this run does not replace, and record the
-        new files in the manifest. Returns the final paths."""
+        new files in the manifest. Returns the final paths.
+
+        ``add``: the files join those committed before (the plot after the data files); no
+        file is removed."""
         new = {name: fingerprint(tmp) for name, tmp in files.items()}
         clash = [n for n in files if (self.path / n).exists() and n not in self._own]
         if clash:
@@ -141,17 +144,19 @@ class OutputFolder:
                 tmp.unlink(missing_ok=True)
             raise InputError(f"{_list(clash)} appeared in the output folder during the run; "
                              "cosim does not overwrite them", source=self.given, key="--out")
+        kept = dict(self._own) if add else {}
         self._write_manifest({**self._own, **new})
         for name, fp in self._own.items():
             target = self.path / name
-            if name not in new and _is_plain_file(target) and fingerprint(target) == fp:
+            if name not in new and name not in kept and _is_plain_file(target) \
+                    and fingerprint(target) == fp:
                 target.unlink()
         for name in sorted(files, key=lambda n: (n == "summary.json", n)):
             os.replace(files[name], self.path / name)
-        self._write_manifest(new)
+        self._write_manifest({**kept, **new})
         for name in self._leftovers:
             (self.path / name).unlink(missing_ok=True)
-        self._own, self._leftovers = dict(new), []
+        self._own, self._leftovers = {**kept, **new}, []
         return [self.path / n for n in sorted(files)]
 
     def _write_manifest(self, files: dict[str, dict]):

@@ -66,9 +66,30 @@ def write_result(result: RunResult, out, *, plots: bool = True,
     prepared :class:`OutputFolder`); returns the paths written.
 
     A complete run (status ``ok`` or ``no_periodic_state``) writes the last-cycle waveforms,
-    the user probes' histories and the plot; a failed or interrupted one writes every probe's
-    history (the standard ones included) up to where it stopped, and no plot."""
+    the user probes' histories and, if ``plots``, the plot; a failed or interrupted one writes
+    every probe's history (the standard ones included) up to where it stopped, and no plot.
+    The data files and ``summary.json`` are in place before the plot is drawn: a run stopped
+    while plotting keeps them."""
     folder = _folder(out)
+    written = _write_data(result, folder, extra_summary)
+    if plots and result.status in COMPLETE and result.series.n > 1:
+        written += write_plot(result, folder)
+    return written
+
+
+def write_plot(result: RunResult, out) -> list[Path]:
+    """``waveforms.png`` of a complete run, added to the files already in ``out``."""
+    folder = _folder(out)
+    tmp = folder.temporary("waveforms.png")
+    try:
+        plot_waveforms(result, tmp)
+        return folder.commit({"waveforms.png": tmp}, add=True)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _write_data(result: RunResult, folder: OutputFolder, extra_summary: dict | None):
+    """The CSV files and ``summary.json`` of a run, committed together."""
     files: dict[str, Path] = {}
     try:
         names = [p.name for p in result.probes]
@@ -104,9 +125,6 @@ def write_result(result: RunResult, out, *, plots: bool = True,
         files["summary.json"] = folder.temporary("summary.json")
         files["summary.json"].write_text(json.dumps(summary, indent=2, default=_json_default)
                                          + "\n")
-        if plots and complete and series.n > 1:
-            files["waveforms.png"] = folder.temporary("waveforms.png")
-            plot_waveforms(result, files["waveforms.png"])
         return folder.commit(files)
     finally:
         for tmp in files.values():
@@ -177,9 +195,9 @@ def _json_default(o):
 
 def plot_waveforms(result: RunResult, path: Path):
     """Waveforms over the last cycle, the pressure range along the network, the history."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     series = result.series
     sl = result.last_cycle()
@@ -192,12 +210,19 @@ def plot_waveforms(result: RunResult, path: Path):
     curves += [(p.name, f"{p.name} ({p.vessel}, x = {100 * p.x:.3g} cm)")
                for p in result.probes if "@x" not in p.name]
     comps = result.components is not None and result.components.n == series.n
+    # a bare Figure on the Agg canvas: no pyplot, no GUI backend, nothing global to close
+    # fixed margins (room for rotated vessel names under the third panel): a layout engine
+    # would draw every text twice, about half the plot's time
+    fig = Figure(figsize=(20, 8.8 if comps else 4.6))
+    FigureCanvasAgg(fig)
+    fig.subplots_adjust(left=0.04, right=0.99, wspace=0.22, top=0.86 if not comps else 0.92,
+                        bottom=0.25 if not comps else 0.07, hspace=0.6)
     if comps:
-        fig, grid = plt.subplots(2, 4, figsize=(20, 8.4), constrained_layout=True)
+        grid = fig.subplots(2, 4)
         axes, extra = grid[0], grid[1]
     else:
-        fig, axes = plt.subplots(1, 4, figsize=(20, 4.4), constrained_layout=True)
-    colors = plt.cm.viridis(np.linspace(0, 0.9, max(len(curves), 1)))
+        axes = fig.subplots(1, 4)
+    colors = colormaps["viridis"](np.linspace(0, 0.9, max(len(curves), 1)))
     for (name, label), col in zip(curves, colors):
         j = names.index(name)
         axes[0].plot(t, series.values("P")[sl, j] / MMHG, color=col, label=label)
@@ -253,5 +278,4 @@ def plot_waveforms(result: RunResult, path: Path):
                  list(counters.items())[:8]]
         extra[2].text(0, 1, "\n".join(lines), va="top", fontsize=7, family="monospace")
     fig.suptitle(result.stop.reason, fontsize=9)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    fig.savefig(path, dpi=100, format="png")

@@ -629,10 +629,9 @@ def terminal_network(scen):
 
 def _si_unit(v) -> str:
     """The SI unit (pint syntax) of an FMU variable, for reading waveforms of its values."""
-    from cosim.units import registry
-    ureg = registry()
+    from cosim.components.fmu import dimension_of
     for unit in ("Pa", "m^3/s", "m^2", "m/s", "s", "m^3", "Pa*s/m^3", "m^3/Pa"):
-        if v.dimension == str(ureg.Quantity(1.0, unit).dimensionality):
+        if v.dimension == dimension_of(unit):
             return unit
     return ""
 

@@ -48,7 +48,7 @@ class Variable:
     unit: str | None        # the FMU's unit name
     si_factor: float        # value in the FMU's unit * si_factor = SI value
     si_offset: float
-    dimension: str | None   # pint dimensionality of the unit (None: unknown)
+    dimension: tuple | None  # exponents of kg, m, s, A, K, mol, cd (None: unknown)
     start: float | None
     nominal: float | None
 
@@ -176,7 +176,7 @@ class FMUComponent:
     def check_quantity(self, v: Variable, dimension: str, key: str):
         """Check that a port variable's declared unit has the expected dimension
         (``"[pressure]"`` or ``"[flow]"``); FMUs without units are accepted as SI."""
-        want = {"[pressure]": _dimension_of("Pa"), "[flow]": _dimension_of("m^3/s")}[dimension]
+        want = {"[pressure]": PRESSURE, "[flow]": VOLUME_FLOW}[dimension]
         if v.dimension is not None and v.dimension != want:
             raise self._err(f"variable {v.name!r} has unit {v.unit!r}, not a "
                             f"{dimension.strip('[]')}", key=key, value=v.name,
@@ -207,7 +207,7 @@ class FMUComponent:
                     raise self._err(f"variable {v.name!r} declares no unit, so a value with a "
                                     "unit cannot be checked", key=key, value=value,
                                     allowed="a plain number in the FMU's own unit")
-                if str(q.dimensionality) != v.dimension:
+                if _exponents(q.dimensionality) != v.dimension:
                     raise self._err(f"wrong unit for {v.name!r} (declared unit {v.unit!r})",
                                     key=key, value=value,
                                     allowed=f"a quantity convertible to {v.unit}")
@@ -281,26 +281,37 @@ def _float(x):
         return None
 
 
-def _dimension(base) -> str:
-    from cosim.units import registry
-    ureg = registry()
-    q = ureg.Quantity(1.0, "")
-    for k, unit in (("kg", "kg"), ("m", "m"), ("s", "s"), ("A", "A"), ("K", "K"),
-                    ("mol", "mol"), ("cd", "cd")):
-        e = getattr(base, k, 0) or 0
-        if e:
-            q = q * ureg.Quantity(1.0, unit) ** e
-    return str(q.dimensionality)
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd")
+"""The SI base units, in the order of a dimension's exponents (FMI's ``<BaseUnit>`` attributes)."""
+_PINT_BASE = ("[mass]", "[length]", "[time]", "[current]", "[temperature]", "[substance]",
+              "[luminosity]")
+PRESSURE = (1, -1, -2, 0, 0, 0, 0)
+"""The dimension of Pa = kg m^-1 s^-2."""
+VOLUME_FLOW = (0, 3, -1, 0, 0, 0, 0)
+"""The dimension of m^3/s."""
 
 
-def _pint_dimension(unit: str) -> str | None:
+def _dimension(base) -> tuple:
+    """The dimension of an FMI ``<BaseUnit>``: its exponents of the SI base units (read from
+    the model description, no unit library needed)."""
+    return tuple(getattr(base, k, 0) or 0 for k in BASE_UNITS)
+
+
+def _exponents(dimensionality) -> tuple:
+    """A pint dimensionality (``{"[length]": 1, "[time]": -1}``) as SI base-unit exponents."""
+    return tuple(dimensionality.get(d, 0) for d in _PINT_BASE)
+
+
+def _pint_dimension(unit: str) -> tuple | None:
+    """The dimension of a unit name the FMU does not define (pint reads it; None: unknown)."""
     from cosim.units import registry
     try:
-        return str(registry().Quantity(1.0, unit.replace(".", "*")).dimensionality)
+        return _exponents(registry().Quantity(1.0, unit.replace(".", "*")).dimensionality)
     except Exception:
         return None
 
 
-def _dimension_of(unit: str) -> str:
+def dimension_of(unit: str) -> tuple:
+    """The dimension of a unit in pint's syntax (``"m^3/s"``)."""
     from cosim.units import registry
-    return str(registry().Quantity(1.0, unit).dimensionality)
+    return _exponents(registry().Quantity(1.0, unit).dimensionality)

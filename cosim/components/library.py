@@ -37,8 +37,9 @@ KNOWN_PORTS = {
 
 
 def fmus_folder() -> Path:
-    from cosim.lumped.build import repo_root
-    return repo_root() / "fmus"
+    """``fmus/`` of the repository (where ``cosim build-fmus`` writes; the same folder as
+    ``cosim.lumped.build.repo_root() / "fmus"``, without importing the FMU build and CasADi)."""
+    return Path(__file__).resolve().parents[2] / "fmus"
 
 
 def model_fmu(model: str, fmi: str = "2.0") -> Path:

@@ -6,12 +6,14 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+KERNELS := $(VENV)/.kernels
+KERNEL_SOURCES := $(wildcard cosim/physics/*.py cosim/numerics/*.py) cosim/_jit.py
 CROSS_PKGS := gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64 \
               cmake g++
 
 .PHONY: setup run run-cca test bench fmus clean
 
-setup: $(STAMP)
+setup: $(STAMP) $(KERNELS)
 
 $(STAMP): pyproject.toml
 	@# gcc compiles the FMUs' C sources; ecospy (the "other tool" that runs our FMUs in the
@@ -30,9 +32,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[test]'
 	$(BIN)/cosim build-fmus
-	@# the solver's kernels: compiled once here (and cached), so that no run waits for them
-	$(BIN)/python -m cosim._jit
 	touch $(STAMP)
+
+# the solver's kernels: compiled here (and cached by numba), once per change of their sources,
+# so that no run waits for them
+$(KERNELS): $(STAMP) $(KERNEL_SOURCES)
+	$(BIN)/python -m cosim._jit
+	touch $(KERNELS)
 
 fmus: setup
 	$(BIN)/cosim build-fmus

@@ -79,5 +79,13 @@ def warm_up() -> float:
 
 
 if __name__ == "__main__":  # `python -m cosim._jit`: the set-up compiles the kernels once
-    print(COMPILE_NOTE if not cache_is_warm() else "kernels: compiled already", flush=True)
-    print(f"kernels ready in {warm_up():.1f} s", flush=True)
+    from cosim.cli import _heartbeat
+
+    def say(msg):
+        print(msg, flush=True)
+
+    warm = cache_is_warm()
+    say("kernels: compiled already (loading them from the cache)" if warm else COMPILE_NOTE)
+    with _heartbeat(say, "loading" if warm else "compiling", every=10.0):
+        took = warm_up()
+    say(f"kernels ready in {took:.1f} s")

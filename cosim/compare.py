@@ -109,14 +109,15 @@ def _markdown(rows, labels, show) -> str:
 
 
 def _figure(curves, labels, path: Path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
     n = len(curves)
     cols = min(n, 3)
     rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(5.5 * cols, 3.8 * rows), squeeze=False,
-                             constrained_layout=True)
+    # a bare Figure on the Agg canvas: no pyplot, no GUI backend, nothing global to close
+    fig = Figure(figsize=(5.5 * cols, 3.8 * rows), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, cols, squeeze=False)
     for ax, (name, series) in zip(axes.flat, curves.items()):
         scale, unit = _unit(name)
         for (t, v), label in zip(series, labels):
@@ -126,5 +127,4 @@ def _figure(curves, labels, path: Path):
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    fig.savefig(path, dpi=100, format="png")

@@ -299,7 +299,27 @@ def cmd_benchmark(args) -> int:
 _EXIT_HELP = __doc__[__doc__.index("exit status"):].rstrip()
 
 
-def main(argv=None) -> int:
+def entry():
+    """The ``cosim`` command (console script): :func:`main`, and for ``cosim run`` an exit
+    without the interpreter's teardown once every file is written."""
+    sys.exit(main(fast_exit=True))
+
+
+def _exit_at_once(code: int):
+    """End the process now: run the exit handlers (FMU instances freed, their extracted files
+    removed: ``weakref.finalize``), flush the terminal, and skip the interpreter's teardown
+    (freeing numba's and LLVM's state object by object: about half a second, longer than
+    a small run's whole start-up)."""
+    import atexit
+    atexit._run_exitfuncs()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def main(argv=None, *, fast_exit: bool = False) -> int:
+    """The command line; ``fast_exit`` (the console script only): ``cosim run`` ends the
+    process itself when done (:func:`_exit_at_once`)."""
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__.split("\n\n")[0],
                                      epilog=_EXIT_HELP,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -338,6 +358,13 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.set_defaults(func=cmd_benchmark)
     args = parser.parse_args(argv)
+    if fast_exit and args.command == "run":
+        _exit_at_once(_command(args))
+    return _command(args)
+
+
+def _command(args) -> int:
+    """Run the chosen command; user errors and numerical failures as one message."""
     try:
         return args.func(args)
     except Interrupted as err:
@@ -355,4 +382,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -54,7 +54,10 @@ Angle = Annotated[float, _q("degree")]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    # defer_build: the validators are built on the first cosim-format file, not at import (an
+    # openBF file never needs them)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True,
+                              defer_build=True)
 
 
 class BloodSpec(Strict):

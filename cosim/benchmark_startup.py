@@ -7,8 +7,9 @@ machine may be shared: best of, not mean), after one unmeasured run that fills t
 * ``cosim_run_cca_process``: wall time of ``cosim run`` on openBF's ``cca`` (FMU terminals, the
   default), from the start of the process to its exit with every file written (target of issue
   11: <= 0.8 s); ``..._cpu``: its CPU time (user + system, all threads);
-* ``cosim_run_cca_process_no_plots``: the same with ``--no-plots``; ``plots_cca``: the
-  difference of the two bests, i.e. what ``waveforms.png`` costs (matplotlib's import included);
+* ``cosim_run_cca_process_no_plots``: the same with ``--no-plots``; ``plots_cca`` (wall) and
+  ``plots_cca_cpu``: the differences of the two bests, i.e. what ``waveforms.png`` costs
+  (matplotlib's import included; on a shared machine the CPU figure is the steadier one);
 * ``import_cosim_cli``: the imports of ``cosim.cli`` (``python -X importtime``: the command's own
   start, before any work);
 * ``imports_cosim_run_cca``: every import a ``cosim run --no-plots`` of ``cca`` makes (numpy,
@@ -128,6 +129,7 @@ def main(quick: bool = False) -> int:
         print(f"cosim_run_cca_process_no_plots: {wall_np:.3f} s")
         print(f"cosim_run_cca_process_no_plots_cpu: {cpu_np:.3f} s")
         print(f"plots_cca: {wall - wall_np:.3f} s")
+        print(f"plots_cca_cpu: {cpu - cpu_np:.3f} s")
         print(f"import_cosim_cli: {best_import_seconds(['-c', 'import cosim.cli'], rep, 'cosim.cli'):.3f} s")
         print(f"imports_cosim_run_cca: "
               f"{best_import_seconds(cca_run_args(out, '--no-plots'), rep):.3f} s")

@@ -1,0 +1,24 @@
+"""The pieces of ``cosim.benchmark_startup`` (its figures are printed by ``cosim benchmark``,
+not checked here): the import-time reader and the process timer."""
+
+import pytest
+
+from cosim.benchmark_startup import best_process, import_seconds
+
+
+def test_the_import_time_of_a_module_is_part_of_all_imports():
+    one = import_seconds(["-c", "import cosim.cli"], "cosim.cli")
+    everything = import_seconds(["-c", "import cosim.cli"])
+    assert 0 < one < everything < 5
+
+
+def test_a_module_that_is_not_imported_is_an_error():
+    with pytest.raises(RuntimeError, match="matplotlib not in the import times"):
+        import_seconds(["-c", "import cosim.cli"], "matplotlib")
+
+
+def test_a_failing_process_is_an_error_not_a_figure():
+    with pytest.raises(RuntimeError, match="exited 3"):
+        best_process(["-c", "import sys; sys.exit(3)"], 1)
+    wall, cpu = best_process(["-c", "pass"], 1)
+    assert 0 < wall < 10 and 0 <= cpu < 10

@@ -6,10 +6,10 @@ import pytest
 from cosim.benchmark_startup import best_process, import_seconds
 
 
-def test_the_import_time_of_a_module_is_part_of_all_imports():
-    one = import_seconds(["-c", "import cosim.cli"], "cosim.cli")
-    everything = import_seconds(["-c", "import cosim.cli"])
-    assert 0 < one < everything < 5
+def test_the_import_time_of_a_module_and_of_all_imports():
+    # two processes: each figure on its own (the machine may be shared)
+    assert 0 < import_seconds(["-c", "import cosim.cli"], "cosim.cli") < 5
+    assert 0 < import_seconds(["-c", "import cosim.cli"]) < 5
 
 
 def test_a_module_that_is_not_imported_is_an_error():

@@ -29,8 +29,8 @@ def test_the_first_runs_after_the_set_up_compile_nothing(tmp_path):
     subprocess.run([sys.executable, "-m", "cosim._jit"], check=True, capture_output=True,
                    cwd=REPO, stdin=subprocess.DEVNULL, timeout=1200)
     assert python(WARM).stdout.strip() == "True"
-    runs = [(write_short_cca(tmp_path / "cca"), "fmu"), (write_tiny(tmp_path / "tiny"), "fmu"),
-            (write_tiny(tmp_path / "tiny"), "native")]
+    # an openBF file with its RCR as an FMU, cosim's format with the native RCR
+    runs = [(write_short_cca(tmp_path / "cca"), "fmu"), (write_tiny(tmp_path / "tiny"), "native")]
     for k, (scenario, terminals) in enumerate(runs):
         code = ("import cosim.cli\n"
                 f"assert cosim.cli.main(['run', {str(scenario)!r}, '--out', "

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import functools
 import math
+import os
+from pathlib import Path
 
 from cosim.errors import InputError
 
@@ -18,10 +20,21 @@ MMHG = 133.322387415
 
 @functools.lru_cache(maxsize=1)
 def registry():
+    """pint's registry with the conventional mmHg. pint keeps its parsed unit definitions in
+    :func:`cache_folder` (files named by the hash of the definitions they come from): about a
+    fifth of the time of parsing them in every process."""
     import pint
-    ureg = pint.UnitRegistry()
+    try:
+        ureg = pint.UnitRegistry(cache_folder=cache_folder())
+    except Exception:   # an unwritable or damaged cache: parse the definitions instead
+        ureg = pint.UnitRegistry()
     ureg.define("mmHg_ = 133.322387415 * pascal = mmHg")  # conventional millimetre of mercury
     return ureg
+
+
+def cache_folder() -> Path:
+    """``$XDG_CACHE_HOME/cosim/pint`` (``~/.cache/cosim/pint``): cosim's, beside its kernels."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "cosim" / "pint"
 
 
 def to_si(value, unit: str, *, key: str | None = None, source: str | None = None) -> float:

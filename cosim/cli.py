@@ -1,6 +1,7 @@
 """The ``cosim`` command.
 
     cosim run SCENARIO --out DIR      run a scenario file, write waveforms, summary and plots
+                                      (--no-plots: no waveforms.png)
     cosim build-fmus [--out DIR]      build the 0-D organ-model FMUs from modelica/
     cosim compare SCENARIO... --out DIR --show QUANTITY...   scenarios side by side
     cosim benchmark [--quick]         print speed figures, one per line: 'name: value unit'
@@ -19,15 +20,23 @@ DIR itself is refused or a refused scenario would replace an earlier run's resul
 
 from __future__ import annotations
 
-import argparse
-import contextlib
-import sys
-import time
-from pathlib import Path
+import os
 
-from cosim import __version__
-from cosim.errors import CosimError, InputError, NumericalError
-from cosim.interrupts import Interrupted, Interrupts
+# numpy's OpenBLAS keeps a worker thread per core that spin-waits after every BLAS call; cosim's
+# hot loop is compiled code without BLAS and a cohort already runs a process per core: one BLAS
+# thread, set before numpy is first imported (inherited by worker processes; a value the user
+# set wins)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import contextlib  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from cosim import __version__  # noqa: E402
+from cosim.errors import CosimError, InputError, NumericalError  # noqa: E402
+from cosim.interrupts import Interrupted, Interrupts  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -131,7 +140,8 @@ def _run(args, interrupts: Interrupts) -> int:
     code = interrupts.exit_code if result.status == "interrupted" else EXIT[result.status]
     with interrupts.deferred(raise_pending=False):
         written = _written(write_result, result, folder,
-                           plots=scen.plots and result.status != "interrupted",
+                           plots=scen.plots and not args.no_plots
+                           and result.status != "interrupted",
                            extra_summary={**extra, "exit_code": code})
     if result.status == "interrupted":
         print(f"cosim: {result.stop.reason}; the samples so far are in {folder.given}/ "
@@ -289,7 +299,27 @@ def cmd_benchmark(args) -> int:
 _EXIT_HELP = __doc__[__doc__.index("exit status"):].rstrip()
 
 
-def main(argv=None) -> int:
+def entry():
+    """The ``cosim`` command (console script): :func:`main`, and for ``cosim run`` an exit
+    without the interpreter's teardown once every file is written."""
+    sys.exit(main(fast_exit=True))
+
+
+def _exit_at_once(code: int):
+    """End the process now: run the exit handlers (FMU instances freed, their extracted files
+    removed: ``weakref.finalize``), flush the terminal, and skip the interpreter's teardown
+    (freeing numba's and LLVM's state object by object: about half a second, longer than
+    a small run's whole start-up)."""
+    import atexit
+    atexit._run_exitfuncs()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def main(argv=None, *, fast_exit: bool = False) -> int:
+    """The command line; ``fast_exit`` (the console script only): ``cosim run`` ends the
+    process itself when done (:func:`_exit_at_once`)."""
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__.split("\n\n")[0],
                                      epilog=_EXIT_HELP,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -305,6 +335,9 @@ def main(argv=None) -> int:
                    help="run even if the estimated cost (cells x steps) or memory passes the "
                         "limits (cosim/limits.py)")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
+    p.add_argument("--no-plots", action="store_true",
+                   help="no waveforms.png (the data files only; same as output.plots: false in "
+                        "the scenario); the plot is drawn after the data files are written")
     p.add_argument("--terminals", choices=["fmu", "native"], default=None,
                    help="RCR and resistance ends as cosim's FMUs (default) or native; "
                         "default: the scenario's numerics.terminals")
@@ -325,6 +358,13 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.set_defaults(func=cmd_benchmark)
     args = parser.parse_args(argv)
+    if fast_exit and args.command == "run":
+        _exit_at_once(_command(args))
+    return _command(args)
+
+
+def _command(args) -> int:
+    """Run the chosen command; user errors and numerical failures as one message."""
     try:
         return args.func(args)
     except Interrupted as err:
@@ -342,4 +382,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -17,10 +17,10 @@ setup: $(STAMP) $(KERNELS)
 
 $(STAMP): pyproject.toml
 	@# gcc compiles the FMUs' C sources; ecospy (the "other tool" that runs our FMUs in the
-	@# tests) needs Intel TBB at run time
-	@{ command -v gcc >/dev/null && dpkg -s libtbb12 >/dev/null 2>&1; } || { \
+	@# tests) needs Intel TBB at run time; numba's threads run on GNU OpenMP (libgomp1)
+	@{ command -v gcc >/dev/null && dpkg -s libtbb12 libgomp1 >/dev/null 2>&1; } || { \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
-	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq gcc libtbb12 >/dev/null; }
+	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq gcc libtbb12 libgomp1 >/dev/null; }
 	@# cross compilers of the FMUs' Windows and aarch64 binaries, and wine / qemu-user to run
 	@# them in the tests, cmake and g++ for the test of fmpy's source build (about 2.5 min of
 	@# apt-get on a fresh machine)

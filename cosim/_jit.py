@@ -65,7 +65,8 @@ def cache_is_warm() -> bool:
 
 def warm_up() -> float:
     """Compile (or load from the cache) every kernel a run uses, by running a tiny artery
-    network with a junction, an RCR end and probes, and a tiny vein; returns the wall time [s]."""
+    network with a junction, an RCR end and probes (once on one thread, once on two), and a
+    tiny vein; returns the wall time [s]."""
     import math
     import time
 
@@ -76,6 +77,7 @@ def warm_up() -> float:
     from cosim.physics.blood import Blood
     from cosim.run import run
     from cosim.solver import NetworkSolver, VesselSolver
+    from cosim.threads import max_threads
     from cosim.vessel import Vessel
 
     t0 = time.perf_counter()
@@ -84,8 +86,9 @@ def warm_up() -> float:
     net = Network.from_nodes(vessels, [("in", "j"), ("j", "o1"), ("j", "o2")],
                              {"in": Flow(2e-6), "o1": RCR(5e7, 5e8, 2e-10),
                               "o2": Resistance(5e8)})
-    for order in (1, 2):
-        solver = NetworkSolver(net, Blood(), order=order, limiter="mc")
+    for order in (1, 2):      # the second on two threads: compiles the parallel stage too
+        solver = NetworkSolver(net, Blood(), order=order, limiter="mc",
+                               threads=min(order, max_threads()))
         apply_mean_flow_state(solver, None)
         run(solver, probes=[Probe("m", 0.01, "d1")], stop=StopAtTime(2e-3), sample_interval=1e-3)
     vein = Vessel.vein("v", 0.02, 2e-3, 1e-4, 50.0)

@@ -147,6 +147,8 @@ def main(quick: bool = False) -> int:
     print(f"openbf_adan56_local_time_stepping_power_of_two_gain: {power2:.2f} x")
     from cosim.benchmark_coupling import main as coupling
     coupling(quick)
+    from cosim.benchmark_startup import main as startup
+    startup(quick)
     if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)
         from cosim.clinical.benchmark import main as clinical
         clinical()

@@ -211,9 +211,9 @@ def _prepare(args, folder, say, extra: dict):
         say(f"cosim: kernels compiled in {took:.1f} s")
     with _located(scen), _heartbeat(say, "building the solver and its initial state",
                                     every=5.0):
-        solver = scen.solver(terminals=args.terminals)
+        solver = scen.solver(terminals=args.terminals, threads=args.threads)
         probes = scen.probes()
-    extra.update({"notes": scen.notes, "terminals": scen.terminals})
+    extra.update({"notes": scen.notes, "terminals": scen.terminals, "threads": solver.threads})
     for note in scen.notes:
         say(f"note: {note}")
     est = lim.estimate(solver, scen.stop, scen.sample_interval, len(probes))
@@ -299,6 +299,18 @@ def cmd_benchmark(args) -> int:
 _EXIT_HELP = __doc__[__doc__.index("exit status"):].rstrip()
 
 
+def _threads_arg(text: str):
+    if text == "auto":
+        return text
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or a number of threads, got {text!r}")
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"the number of threads must be at least 1, got {n}")
+    return n
+
+
 def entry():
     """The ``cosim`` command (console script): :func:`main`, and for ``cosim run`` an exit
     without the interpreter's teardown once every file is written."""
@@ -338,6 +350,9 @@ def main(argv=None, *, fast_exit: bool = False) -> int:
     p.add_argument("--no-plots", action="store_true",
                    help="no waveforms.png (the data files only; same as output.plots: false in "
                         "the scenario); the plot is drawn after the data files are written")
+    p.add_argument("--threads", type=_threads_arg, default=None, metavar="N|auto",
+                   help="threads a step runs on (vessel blocks in parallel); default: the "
+                        "scenario's numerics.threads (auto: one per 2,000 cells, on idle cores)")
     p.add_argument("--terminals", choices=["fmu", "native"], default=None,
                    help="RCR and resistance ends as cosim's FMUs (default) or native; "
                         "default: the scenario's numerics.terminals")

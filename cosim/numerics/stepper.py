@@ -12,7 +12,8 @@ A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 1. every vessel's edge states (:func:`cosim.numerics.kinetic.edges`);
 2. every vessel end from the previous phase alone: end conditions
    (:mod:`cosim.numerics.ends`) and junctions (:mod:`cosim.numerics.junctions`);
-3. every vessel's face fluxes and right-hand side, independently.
+3. every vessel's face fluxes and right-hand side, independently, with the stage update of its
+   cells: on one thread, or as blocks of vessels on numba's threads (:func:`stage_threads`).
 
 Time-dependent end data are passed as values at the step times of the chunk
 (``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. Ends
@@ -30,7 +31,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from cosim._jit import njit, prange
 
 from cosim.numerics.codes import (
@@ -250,8 +250,6 @@ def vessel_rhs(A, Q, lay, work, order, limiter, v0, v1):
             endU[2 * v] = endU[2 * v + 1] = Sv[S_FA, 0]
         assemble(Q[lo:hi], kf, dx, Sv, dA[lo:hi], dQ[lo:hi])
     return OK, -1, -1, rate
-
-
 
 
 @njit(cache=True)

@@ -40,9 +40,9 @@ def _mixed_network():
 @pytest.mark.parametrize("order", [1, 2])
 def test_threads_give_the_one_thread_numbers_bit_for_bit(order):
     runs = []
-    for threads in range(1, min(3, max_threads()) + 1):
-        s = NetworkSolver(_mixed_network(), Blood(), order=order, dt=2e-5, threads=threads)
-        assert len(s.work.blocks) - 1 == threads
+    for n_threads in range(1, min(3, max_threads()) + 1):
+        s = NetworkSolver(_mixed_network(), Blood(), order=order, dt=2e-5, threads=n_threads)
+        assert len(s.work.blocks) - 1 == n_threads
         s.advance(400)
         runs.append(s)
     for s in runs[1:]:
@@ -55,8 +55,8 @@ def test_threads_give_the_one_thread_numbers_bit_for_bit(order):
 @pytest.mark.parametrize("bad_vessel", [0, 4])
 def test_a_failure_in_any_block_names_its_vessel(bad_vessel):
     messages = []
-    for threads in (1, min(2, max_threads())):
-        s = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=threads)
+    for n_threads in (1, min(2, max_threads())):
+        s = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=n_threads)
         s.advance(5)
         s.A[s.off[bad_vessel] + 3] = -1e-6
         with pytest.raises(NumericalError) as err:

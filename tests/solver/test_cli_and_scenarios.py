@@ -12,20 +12,9 @@ import yaml
 from cosim import scenario
 from cosim.cli import main
 from cosim.errors import InputError
+from tiny_scenario import TINY, write_inflow
 
 REPO = Path(__file__).resolve().parents[2]
-
-TINY = {
-    "name": "tiny",
-    "blood": {"rho": "1060 kg/m^3", "mu": "4 mPa*s"},
-    "vessels": [{"name": "radial", "length": "5 cm", "radius": "2 mm", "E": "400 kPa",
-                 "h0": "0.4 mm", "dx": "2.5 mm"}],
-    "inlet": {"type": "flow", "flow": {"table": "q.csv", "unit": "ml/s"}},
-    "outlet": {"type": "rcr", "R_p": "0.5 mmHg*s/ml", "R_d": "4 mmHg*s/ml", "C": "0.01 ml/mmHg"},
-    "probes": [{"name": "mid", "x": "2.5 cm"}],
-    "run": {"cycles": 2, "sample_interval": "2 ms"},
-}
-
 
 def _one_error(err: str) -> bool:
     """One error line (after the line naming the scenario that every run prints first)."""
@@ -34,9 +23,7 @@ def _one_error(err: str) -> bool:
 
 
 def write(tmp_path, data, name="s.yaml"):
-    t = np.linspace(0, 0.8, 81)
-    q = 2.0 + 3.0 * np.sin(np.pi * t / 0.3) ** 2 * (t < 0.3)
-    np.savetxt(tmp_path / "q.csv", np.column_stack([t, q]), delimiter=",")
+    write_inflow(tmp_path)
     p = tmp_path / name
     p.write_text(yaml.safe_dump(data))
     return p

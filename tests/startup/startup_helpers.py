@@ -7,32 +7,20 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import yaml
+from tiny_scenario import TINY as TINY_BASE, write_inflow
 
 REPO = Path(__file__).resolve().parents[2]
 CCA = REPO / "scenarios" / "openbf" / "boileau2015" / "cca"
 
-# 20 cells, 2 cycles of 0.8 s, an RCR outlet (an FMU terminal by default), plots on
-TINY = {
-    "name": "tiny",
-    "blood": {"rho": "1060 kg/m^3", "mu": "4 mPa*s"},
-    "vessels": [{"name": "radial", "length": "5 cm", "radius": "2 mm", "E": "400 kPa",
-                 "h0": "0.4 mm", "dx": "2.5 mm"}],
-    "inlet": {"type": "flow", "flow": {"table": "q.csv", "unit": "ml/s"}},
-    "outlet": {"type": "rcr", "R_p": "0.5 mmHg*s/ml", "R_d": "4 mmHg*s/ml", "C": "0.01 ml/mmHg"},
-    "probes": [{"name": "mid", "x": "2.5 cm"}],
-    "run": {"cycles": 2, "sample_interval": "2 ms"},
-    "output": {"plots": True},
-}
+# the RCR outlet is an FMU terminal by default; plots on
+TINY = {**TINY_BASE, "output": {"plots": True}}
 
 
 def write_tiny(folder: Path, **output) -> Path:
     """TINY in ``folder`` (with its inflow table); ``output`` replaces keys of ``output``."""
     folder.mkdir(parents=True, exist_ok=True)
-    t = np.linspace(0, 0.8, 81)
-    q = 2.0 + 3.0 * np.sin(np.pi * t / 0.3) ** 2 * (t < 0.3)
-    np.savetxt(folder / "q.csv", np.column_stack([t, q]), delimiter=",")
+    write_inflow(folder)
     data = json.loads(json.dumps(TINY))
     data["output"].update(output)
     path = folder / "tiny.yaml"

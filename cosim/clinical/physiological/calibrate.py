@@ -83,10 +83,13 @@ def outlet_pressures(cyc) -> dict:
 
 
 def fit_subject(subject, *, model=None, start: Parameters | None = None,
-                fixed: frozenset = frozenset()) -> Fit:
+                fixed: frozenset = frozenset(), stiffness_weights=None) -> Fit:
     """Calibrate ``subject`` (cohort readings, SI); see the module docstring. ``fixed``: of
     ``{"s", "C_T"}``, those held at their population values (1, and ``tau / R_T`` with
-    ``tau = 1.4 s``), e.g. because the readings cannot identify them."""
+    ``tau = 1.4 s``), e.g. because the readings cannot identify them. ``stiffness_weights``
+    ``(w_T, w_PP)`` (with ``C_T`` fixed): ``s`` meets the combined condition
+    ``w_T (T_sim - T) + w_PP (PP_sim - PP) = 0`` instead of the transit time alone
+    (:func:`.identifiability.stiffness_weights`, normalised to unit slope in ``ln s``)."""
     if subject.get("SBP") is None or subject.get("DBP") is None:
         raise CalibrationError(f"subject {subject.id!r}: the physiological chain needs the cuff "
                                "pressures SBP and DBP")
@@ -138,6 +141,11 @@ def fit_subject(subject, *, model=None, start: Parameters | None = None,
                                    "(the pulse feet could not be told apart)")
         dP, dPP = mid_t - mid_s, pp_t - pp_s
         dT = 0.0 if ptt_m is None else ptt_s - ptt_m
+        r_s = None if ptt_m is None else math.log(ptt_s / ptt_m)
+        if stiffness_weights is not None and ptt_m is not None:
+            # the combined condition, in the transit time's units and sign (slope -1/2 in ln s)
+            r_s = -0.5 * (stiffness_weights[0] * (ptt_s - ptt_m) + stiffness_weights[1] * -dPP)
+            dT = r_s * ptt_m
         history.append({"s": p.s, "C_T": p.C_T, "R_T": p.R_T, "SBP": meas["SBP"],
                         "DBP": meas["DBP"], "PTT": ptt_s, "cycles": cyc.cycles})
         Pbar = outlet_pressures(cyc)
@@ -163,7 +171,7 @@ def fit_subject(subject, *, model=None, start: Parameters | None = None,
             R[n] = max(Pbar[n] + dP - P_out, 5 * MMHG) / Q[n]
         # Broyden step on x = (ln s, ln C_T) for r = (ln PTT_sim/PTT, ln PP_sim/PP)
         x = np.array([math.log(p.s), math.log(p.C_T)])
-        r = np.array([0.0 if s_fixed else math.log(ptt_s / ptt_m),
+        r = np.array([0.0 if s_fixed else r_s,
                       0.0 if "C_T" in fixed else math.log(pp_s / pp_t)])
         if prev is not None:
             dx, dr = x - prev[0], r - prev[1]

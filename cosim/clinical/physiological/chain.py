@@ -3,10 +3,12 @@
 :func:`calibrate_subject` is a plain picklable function (process pools, Dask) returning a
 JSON-serialisable record (SI), or raising :class:`~cosim.core.errors.CosimError`:
 
-1. fit (:mod:`.calibrate`) of ``s``, the outlet resistances, ``C_T`` and ``CO`` to the cuff,
-   the transit times and the regional flows;
-2. identifiability (:mod:`.identifiability`): the estimated set with standard deviations, the
-   fixed parameters with the reason (no information);
+1. fit (:mod:`.calibrate`) of ``s``, the outlet resistances and ``CO`` to the cuff
+   mid-pressure, the transit times and the regional flows, ``C_T`` at its population value;
+2. identifiability (:mod:`.identifiability`): the estimated set with standard deviations
+   (the fit's sandwich covariance), the fixed parameters with the standard deviation they
+   would have; a parameter of the fit that turns out identifiable (``C_T``: then fitted to the
+   cuff pulse pressure) or not (``s``: then fixed at 1) is refitted;
 3. the liver FMU under the simulated intrahepatic arterial pressure (:mod:`.liver`);
 4. plausibility (:mod:`.guard`): status ``ok`` or ``flagged`` with the reasons;
 5. simulated against measured at every site, and the held-out predictions (:mod:`.validate`).
@@ -43,20 +45,26 @@ def _waveforms(cyc, keep=("site:d", "site:c", "site:ha", "site:o", "site:root"))
 def calibrate_subject(subject, cfg=None) -> dict:
     t0 = time.perf_counter()
     runs0 = modelmod.COUNTER["runs"]
-    fit = calibrate.fit_subject(subject)
+    # identifiability first: fit with the compliance at its population value, then ask the
+    # sensitivities which of the parameters the readings determine (identifiability.py)
+    fit = calibrate.fit_subject(subject, fixed=frozenset({"C_T"}))
     ident = identifiability.analyse(fit, subject)
-    # a fitted parameter the readings cannot identify: fixed at its population value, refit
-    refix = frozenset(k for k in ("s", "C_T") if k not in ident.estimated)
-    if refix - ({"s"} if fit.s_fixed else set()):
+    fixed = frozenset(k for k in ("s", "C_T") if k not in ident.estimated)
+    if fixed != frozenset({"C_T"}) and not (fit.s_fixed and fixed == {"s", "C_T"}):
         start = fit.params
-        if "C_T" in refix:
-            start = replace(start, C_T=calibrate.population_compliance(
-                subject["DBP"] + (subject["SBP"] - subject["DBP"]) / 3, start.CO))
-        if "s" in refix:
+        if "s" in fixed:
             start = replace(start, s=1.0)
-        fit = calibrate.fit_subject(subject, model=fit.model, fixed=refix, start=start)
-        fit.notes.append("refit with " + ", ".join(sorted(refix)) + " fixed at the population "
-                         "value (not identifiable from these readings)")
+        fit = calibrate.fit_subject(subject, model=fit.model, fixed=fixed, start=start)
+        fit.notes.append("refit with " + (", ".join(sorted(fixed)) or "nothing") +
+                         " fixed (the identifiability analysis at the first fit)")
+    elif "s" in ident.estimated and not fit.s_fixed:
+        # s from the transit time and the pulse pressure together (the compliance is fixed,
+        # so the pulse pressure is free to tell the aorta's stiffness)
+        w = identifiability.stiffness_weights(ident)
+        fit = calibrate.fit_subject(subject, model=fit.model, fixed=fixed, start=fit.params,
+                                    stiffness_weights=w)
+        ident = identifiability.with_stiffness_weights(ident, w)
+    refix = fixed
     p, cyc = fit.params, fit.cycle
     meas = dict(fit.sim)
     pv = _portal_velocity(subject, p)

@@ -88,20 +88,22 @@ class _Perturbed:
 
 
 def flow_sd(subject, sd_of) -> dict:
-    """Standard deviations of the cardiac output and of the hepatic-artery flow [m^3/s]
-    propagated from the readings' (``sd_of(column, value)``) through :func:`regional_flows`
-    (first order, one reading at a time), so that a reading that several targets share (o.Q)
-    counts once with its full error."""
+    """Standard deviations of the cardiac output and of the hepatic-artery flow [m^3/s], and
+    their covariance ``cov`` [m^6/s^2], propagated from the readings' (``sd_of(column,
+    value)``) through :func:`regional_flows` (first order, one reading at a time), so that a
+    reading that several targets share (o.Q) counts once with its full error."""
     base, _ = regional_flows(subject)
     co0, ha0 = sum(base.values()), base["liver"]
-    v_co = v_ha = 0.0
+    v_co = v_ha = c = 0.0
     for k in READINGS:
         x = subject.get(k)
         if x is None:
             continue
         q, _ = regional_flows(_Perturbed(subject, k, sd_of(k, x)))
-        v_co += (sum(q.values()) - co0) ** 2
-        v_ha += (q["liver"] - ha0) ** 2
+        dco, dha = sum(q.values()) - co0, q["liver"] - ha0
+        v_co += dco ** 2
+        v_ha += dha ** 2
+        c += dco * dha
     if subject.get("ha.MV") is None or subject.get("ha.D") is None:
         v_ha += (0.5 * ha0) ** 2          # population hepatic-artery flow: 50 %
-    return {"CO": v_co ** 0.5, "Q_ha": v_ha ** 0.5}
+    return {"CO": v_co ** 0.5, "Q_ha": v_ha ** 0.5, "cov": c}

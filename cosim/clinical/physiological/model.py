@@ -148,6 +148,18 @@ class SubjectModel:
             if sv.end_kind[e] == codes.END_RCR:
                 sv.end_st[e, codes.ST_PC] += dP
 
+    def take_state(self, other: "SubjectModel") -> None:
+        """Start from ``other``'s state (same network layout, other radii): every cell keeps
+        its pressure and flow (the areas re-derived from this model's tube laws), every end
+        its capacitor pressure; a run then reaches the new periodic state in a few cycles."""
+        sv, P = self.solver, other.pressures()
+        for i, v in enumerate(sv.network.vessels):
+            sl = sv.cells(i)
+            sv.A[sl] = v.law.area(P[sl])
+        sv.Q[:] = other.solver.Q
+        sv.end_st[:] = other.solver.end_st
+        sv.reset_incoming_invariants()
+
     def pressures(self) -> np.ndarray:
         sv = self.solver
         return np.concatenate([v.law.pressure(sv.A[sv.cells(i)])

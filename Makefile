@@ -1,6 +1,6 @@
 # Two commands do all the set-up on a fresh Debian machine with Python 3.11:
-#   make run    set up what running needs, then calibrate the bundled synthetic cohort
-#               (writes out/calibration/)
+#   make run    set up what running needs, then calibrate the bundled forward-model cohort
+#               (data/cohort/physiological_cohort.csv, synthetic; writes out/calibration/)
 #   make test   set up that and the test toolchain, then run the test suite
 # `make bench` prints the speed figures.
 #
@@ -67,7 +67,7 @@ fmus: setup
 	$(BIN)/cosim build-fmus
 
 run: setup-run
-	$(BIN)/cosim calibrate data/cohort/synthetic_cohort.csv --out out/calibration
+	$(BIN)/cosim calibrate data/cohort/physiological_cohort.csv --out out/calibration
 
 run-cca: setup-run
 	$(BIN)/cosim run scenarios/single_artery_cca.yaml --out out/cca

@@ -5,8 +5,10 @@
 * ``calibrate_cohort_wall``: the bundled synthetic cohort (33 subjects, Algorithms 1-3, both
   chains, no twin cases) into a fresh folder with one process per core, and the simulations
   per second; target (issue 9) at most 120 s on the 2-core reference machine;
-* ``calibrate_cohort_physiological_wall``: ``make run``'s pipeline, the bundled cohort with the
-  physiological chain (``docs/clinical-physiological.md``), target at most 120 s;
+* ``calibrate_cohort_physiological_wall``: ``make run``'s pipeline, the forward-model cohort
+  ``data/cohort/physiological_cohort.csv`` with the physiological chain (``docs/clinical.md``),
+  target at most 120 s; ``calibrate_paper_era_cohort_physiological_wall``: the same chain on
+  the paper-era ``synthetic_cohort.csv``;
 * ``simulation_setup``: the per-simulation overhead (network, solver, warm start) against the
   whole wall time of a simulation, measured over the cohort's runs in one process;
 * ``dask_speedup_2_vs_1_workers``: throughput of two local Dask worker processes against
@@ -43,10 +45,11 @@ def cohort_wall(workers: int | None = None) -> tuple[float, int]:
     return wall, sims
 
 
-def physiological_cohort_wall(workers: int | None = None, path: Path = BUNDLED) -> tuple[float, int]:
-    """``make run``'s pipeline: the bundled cohort, physiological chain (the default), fresh
-    folder, one process per core; target (issue) at most 120 s on the 2-core machine. With
-    ``path=FORWARD_MODEL``: the forward-model cohort (docs/clinical-physiological.md)."""
+def physiological_cohort_wall(workers: int | None = None,
+                              path: Path = FORWARD_MODEL) -> tuple[float, int]:
+    """``make run``'s pipeline: the forward-model cohort, physiological chain (the default),
+    fresh folder, one process per core; target (issue) at most 120 s on the 2-core machine.
+    With ``path=BUNDLED``: the paper-era cohort."""
     c = coh.load(path)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
@@ -97,8 +100,8 @@ def main() -> int:
     print(f"simulation_setup_share: {100 * setup / wall:.1f} %")
     w, sims = physiological_cohort_wall()
     print(f"calibrate_cohort_physiological_wall: {w:.1f} s ({sims} simulations)")
-    w, sims = physiological_cohort_wall(path=FORWARD_MODEL)
-    print(f"calibrate_forward_model_cohort_physiological_wall: {w:.1f} s ({sims} simulations)")
+    w, sims = physiological_cohort_wall(path=BUNDLED)
+    print(f"calibrate_paper_era_cohort_physiological_wall: {w:.1f} s ({sims} simulations)")
     w, sims = cohort_wall()
     print(f"calibrate_cohort_wall: {w:.1f} s")
     print(f"calibrate_cohort_simulations_per_second: {sims / w:.1f} 1/s")

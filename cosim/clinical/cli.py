@@ -49,7 +49,7 @@ def add_parser(sub) -> None:
                    help="export the calibrated liver of these subjects (comma-separated ids, "
                         "or 'all') as SSP 1.0 archives DIR/ssp/<id>.ssp")
     p.add_argument("--chain", default="physiological", choices=("physiological", "paper"),
-                   help="physiological (default: docs/clinical-physiological.md) or the paper's "
+                   help="physiological (default: docs/clinical.md) or the paper's "
                         "Algorithms 1-3 as printed (docs/clinical.md)")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
     p.set_defaults(func=cmd_calibrate)

@@ -68,7 +68,7 @@ for _s in SITES:
     RANGES[f"{_s}.D"] = ("m", *_DIAMETER[_s], "mm")
     RANGES[f"{_s}.Q"] = ("m^3/s", 1e-7, 1e-3, "ml/min")
 
-# optional readings of the physiological chain (docs/clinical-physiological.md): hepatic-artery
+# optional readings of the physiological chain (docs/clinical.md): hepatic-artery
 # and portal Doppler, carotid pulse pressure; the paper's chain ignores them
 RANGES.update({
     "ha.PS": ("m/s", 0.05, 3.0, "cm/s"), "ha.MV": ("m/s", 0.01, 2.0, "cm/s"),

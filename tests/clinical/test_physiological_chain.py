@@ -23,8 +23,11 @@ def record():
 
 def test_the_calibrated_subject_is_human(record):
     s = record["sites"]
-    assert abs(s["SBP"]["simulated"] - s["SBP"]["measured"]) < 1 * MMHG
-    assert abs(s["DBP"]["simulated"] - s["DBP"]["measured"]) < 1 * MMHG
+    mid = {k: (s["SBP"][k] + s["DBP"][k]) / 2 for k in ("simulated", "measured")}
+    assert abs(mid["simulated"] - mid["measured"]) < 0.5 * MMHG       # fitted exactly
+    # the pulse pressure is not (C_T is fixed, s weighs it against the transit time)
+    assert abs(s["SBP"]["simulated"] - s["SBP"]["measured"]) < 5 * MMHG
+    assert abs(s["DBP"]["simulated"] - s["DBP"]["measured"]) < 5 * MMHG
     lo, hi = record["pressure_range"]
     assert 40 * MMHG <= lo and hi <= 200 * MMHG
     lv = record["liver"]
@@ -47,7 +50,17 @@ def test_parameters_the_readings_cannot_identify_are_fixed(record):
     assert par["R_pv"]["status"] == "fixed" and par["R_pv"]["sd_ln_if_estimated"] is None
     assert par["R_l"]["status"] == "fixed" and par["k_ha"]["status"] == "fixed"
     for name in ("s", "R_T", "CO", "R_ha"):
-        assert par[name]["status"] == "estimated" and 0 < par[name]["sd_ln"] < 0.5, name
+        assert par[name]["status"] == "estimated" and 0 < par[name]["sd_ln"] < 0.3, name
+    # the compliance: the cuff's pulse pressure knows less of it than the population does
+    assert par["C_T"]["status"] == "fixed" and par["C_T"]["sd_ln_if_estimated"] > 0.25
+    ident = record["identifiability"]
+    J = dict(zip(ident["rows"], ident["J"]))
+    cols = ident["columns"]
+    # the wrist diameter moves the transit time (a simulated nuisance, in the intervals)
+    assert abs(J["PTT"][cols.index("D:c")]) > 0.2 * abs(J["PTT"][cols.index("s")])
+    w_T, w_PP = ident["stiffness_condition_weights"]      # s from transit time and PP
+    assert math.isclose(w_T * J["PTT"][cols.index("s")] + w_PP * J["PP"][cols.index("s")], 1.0,
+                        rel_tol=1e-9)
 
 
 def test_held_out_readings_are_predicted_not_fitted(record):

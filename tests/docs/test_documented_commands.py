@@ -142,11 +142,15 @@ def check_make_targets(work: Path):
     out = subprocess.run(["make", "-n", "-C", str(REPO), "run", "test"], capture_output=True,
                          text=True, timeout=60)
     assert out.returncode == 0, out.stderr
-    assert ".venv/bin/cosim calibrate data/cohort/synthetic_cohort.csv --out out/calibration" \
+    assert ".venv/bin/cosim calibrate data/cohort/physiological_cohort.csv --out out/calibration" \
         in out.stdout
     assert ".venv/bin/python -m pytest" in out.stdout
     from cosim.clinical import cohort
-    assert len(cohort.load(REPO / "data" / "cohort" / "synthetic_cohort.csv").subjects) == 33
+    from cosim.clinical.physiological.synthetic import read_truth, truth_path
+    bundled = REPO / "data" / "cohort" / "physiological_cohort.csv"
+    c = cohort.load(bundled)
+    assert len(c.subjects) == 33 and c.synthetic and not c.errors
+    assert sorted(read_truth(truth_path(bundled))) == sorted(s.id for s in c.subjects)
 
 
 def check_scheduler_option(work: Path):
@@ -261,10 +265,13 @@ ENTRIES = (
           check=files_of_use),
     Entry("README.md", "PeriodicTable.from_file(resources.scenarios()", how="elsewhere",
           check=printed("periodic state after")),
-    Entry("docs/clinical.md", "calibrate data/cohort/synthetic_cohort.csv --out out/calibration",
-          edits=((r"--out out/calibration",
-                  "--out out/calibration --subjects SYN01 --twin 0 --chain paper"),),
-          check=calibrated("out/calibration/parameters.csv", "out/calibration/validation.csv")),
+    Entry("docs/clinical.md", "calibrate data/cohort/physiological_cohort.csv --out out/calibration",
+          edits=((r"--out out/calibration", "--out out/calibration --subjects PHY04"),),
+          check=calibrated("out/calibration/physiological.csv", "out/calibration/twin.csv",
+                           "out/calibration/report.md")),
+    Entry("docs/clinical.md", "calibrate data/cohort/synthetic_cohort.csv --out out/paper --chain paper",
+          edits=((r"--out out/paper", "--out out/paper --subjects SYN01 --twin 0"),),
+          check=calibrated("out/paper/parameters.csv", "out/paper/validation.csv")),
     Entry("docs/components.md", "outlet = Port(liver, flow=\"Q_a\", pressure=\"P_a\")"),
     Entry("docs/organ-models.md", "simulate_fmu(\"fmus/fmi3/Cosim_Organs_Liver.fmu\""),
     Entry("docs/organ-models.md", "with FMUInstance(\"fmus/fmi2/Cosim_Organs_Liver.fmu\""),

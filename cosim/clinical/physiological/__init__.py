@@ -2,7 +2,7 @@
 
 A subject-specific 1-D arterial network calibrated so that its haemodynamics are human; the
 paper's chain (``--chain paper``, :mod:`cosim.clinical.algorithms`) is left as it is.
-``docs/clinical-physiological.md`` describes it. Modules, one job each:
+``docs/clinical.md`` describes it. Modules, one job each:
 
 * :mod:`.anatomy`: the 17-vessel network, the measurement sites;
 * :mod:`.stiffness`: per-vessel ``beta`` from Olufsen's wave-speed law, one factor per subject;
@@ -12,7 +12,7 @@ paper's chain (``--chain paper``, :mod:`cosim.clinical.algorithms`) is left as i
 * :mod:`.model`: one solver per subject, parameters changed in place, warm starts;
 * :mod:`.parameters`: the parameter set and how it is applied;
 * :mod:`.measure`: what the clinic would measure, from a simulated cycle;
-* :mod:`.calibrate`: the fit; :mod:`.identifiability`: the Fisher information;
+* :mod:`.calibrate`: the fit; :mod:`.identifiability`: the fit's covariance, what is identifiable;
 * :mod:`.guard`: plausibility; :mod:`.validate`: held-out predictions;
 * :mod:`.noise`: measurement noise; :mod:`.synthetic`: the forward-model cohort;
 * :mod:`.chain`: one subject through all of it; :mod:`.twin`, :mod:`.report`: the cohort's

@@ -25,9 +25,10 @@ holds fixed but does not know exactly: the parameters fixed at their population 
 ``ln``: :data:`POPULATION_SD`) and the measured diameters that set the arm arteries'
 geometry (``c.D``, ``g.D``: radial and ulnar radii, wave speed, impedance; sd
 ``noise.SD["D"] / D``; the brachial legs' diameters enter the transit time's variance through
-Olufsen's law). The sensitivities ``H``, ``H_phi`` are forward differences of step ``H_STEP``
-(one periodic run per column from the fitted state; a diameter column is a new solver with
-the perturbed radii, started from the fitted state).
+Olufsen's law). The sensitivities ``H``, ``H_phi`` are logarithmic forward differences of
+step ``H_STEP``, ``y (ln y(theta e^h) - ln y(theta)) / h`` (exact for a power law; the
+conditions are positive), one periodic run per column from the fitted state; a diameter
+column is a new solver with the perturbed radii, started from the fitted state.
 
 Identifiability: a parameter is *estimated* only when the readings determine it better than
 the population does, ``sd <= POPULATION_SD``; otherwise it is **fixed** at its population
@@ -155,7 +156,11 @@ def sensitivities(fit, ptt_keys) -> tuple[list, np.ndarray, int]:
     def column(j, cyc, radii, p, h):
         m = measure.measurements(cyc, radii)
         y = conditions(m, cyc, p, ptt_keys)
-        J[:, j] = [(y[c] - base[c]) / h if c in base else 0.0 for c in CONDITIONS]
+        # the logarithmic difference, exact for a condition that is a power of the
+        # parameter (the cardiac output's own, the transit time's ~ s^-1/2), where the plain
+        # forward difference of step 0.15 is off by up to (e^h - 1) / h = 1.08
+        J[:, j] = [base[c] * math.log(y[c] / base[c]) / h if c in base else 0.0
+                   for c in CONDITIONS]
 
     for j, name in enumerate(CANDIDATES):
         p = p0.scaled(name, math.exp(H_STEP))

@@ -200,7 +200,7 @@ def markdown(cohort, records, run, label, command, twin_sum, truth, figure=None)
     L += [f"{len(done)} subject(s) calibrated, {f['flagged']} flagged by the plausibility "
           f"guard, {len(failed)} failed, {len(cohort.errors)} rejected; "
           f"{run.computed} computed, {run.reused} reused, {run.wall:.1f} s on {run.workers} "
-          f"worker(s). Method: `docs/clinical-physiological.md`.", ""]
+          f"worker(s). Method: `docs/clinical.md`.", ""]
     if f["n"]:
         hm = f["heldout_median"]
         L += ["## Cohort", "",
@@ -226,6 +226,11 @@ def markdown(cohort, records, run, label, command, twin_sum, truth, figure=None)
             L.append(f"| {p} | {d['n']} | {100 * d['median_error']:+.1f} % | "
                      f"{100 * d['median_abs_error']:.1f} % | {100 * d['coverage']:.0f} % | "
                      f"{'yes' if d['passes'] else 'no'} |")
+        fx = twinmod.fixed_counts(done)
+        if fx:
+            L += ["", "Fixed at population values (not identifiable from these readings, so not "
+                  "estimated and not in the table): " +
+                  ", ".join(f"`{k}` in {n} of {len(done)}" for k, n in fx.items()) + "."]
         L.append("")
     if figure is not None:
         L += [f"![brachial and aortic-root pressure (dotted: cuff), hepatic-artery flow]"

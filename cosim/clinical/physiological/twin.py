@@ -45,3 +45,14 @@ def summary(rows: list[dict]) -> dict:
                      "coverage": float(c.mean()),
                      "passes": bool(abs(med) <= 0.05 and c.mean() >= 0.9 and len(e) >= 20)}
     return out
+
+
+def fixed_counts(records: dict) -> dict:
+    """parameter -> number of subjects in which it was fixed (not identifiable), for the
+    parameters fixed in at least one subject: reported beside the twin table, never in it."""
+    out = {}
+    for rec in records.values():
+        for name, d in rec.get("parameters", {}).items():
+            if d.get("status") == "fixed":
+                out[name] = out.get(name, 0) + 1
+    return out

@@ -33,3 +33,17 @@ def test_the_generator_reproduces_the_first_subject(tmp_path):
          if ln.startswith("PHY01")]
     assert t == [ln for ln in synthetic.truth_path(PHYSIO).read_text().splitlines()
                  if ln.startswith("PHY01")]
+
+
+def test_the_model_error_cohort_is_made_by_a_richer_model():
+    import numpy as np
+    subj, _, p = synthetic.draw(np.random.default_rng(5), "X")
+    neutral = {"vessel_factors": {}, "ejection_scale": 1.0}
+    me = synthetic.richer(np.random.default_rng(6))
+    assert me["ejection_scale"] != 1.0 and len(set(me["vessel_factors"].values())) > 2
+    a = synthetic.simulate(subj, p)[2]
+    b = synthetic.simulate(subj, p, neutral)[2]       # neutral factors: the calibrated model
+    c = synthetic.simulate(subj, p, me)[2]
+    for k in ("SBP", "DBP", "PTT_dc", "ha.RI"):
+        assert abs(a[k] - b[k]) <= 1e-9 * abs(a[k]), k
+    assert abs(c["PTT_dc"] - a["PTT_dc"]) > 5e-4 or abs(c["SBP"] - a["SBP"]) > 400

@@ -23,17 +23,19 @@ def ejection_time(period: float) -> float:
     return 0.37 * math.sqrt(period)
 
 
-def shape(t: np.ndarray, period: float) -> np.ndarray:
-    Te = ejection_time(period)
+def shape(t: np.ndarray, period: float, ejection_scale: float = 1.0) -> np.ndarray:
+    Te = ejection_time(period) * ejection_scale
     q = np.where(t < Te, np.maximum(np.sin(np.pi * np.clip(t, 0, Te) / Te), 0.0) ** 1.3, 0.0)
     q = q - 0.06 * np.exp(-((t - Te - 0.025) / 0.012) ** 2)
     return q
 
 
-def root_flow(cardiac_output: float, period: float, source: str = "aortic root") -> PeriodicTable:
-    """The inflow table [m^3/s] over one period, mean ``cardiac_output``."""
+def root_flow(cardiac_output: float, period: float, source: str = "aortic root",
+              ejection_scale: float = 1.0) -> PeriodicTable:
+    """The inflow table [m^3/s] over one period, mean ``cardiac_output``; ``ejection_scale``
+    multiplies ``T_e`` (1 in the calibrated model; the model-error cohort varies it)."""
     t = np.linspace(0.0, period, POINTS + 1)
-    q = shape(t, period)
+    q = shape(t, period, ejection_scale)
     q[-1] = q[0]
     mean = np.trapezoid(q, t) / period
     return PeriodicTable(t, q * (cardiac_output / mean), source=source)

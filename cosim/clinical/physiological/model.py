@@ -76,16 +76,23 @@ class SubjectModel:
     """See the module docstring. ``radii`` maps vessel -> reference radius [m]."""
 
     def __init__(self, radii: dict, period: float, s: float, cardiac_output: float,
-                 terminals: dict, *, order: int = 2):
+                 terminals: dict, *, order: int = 2, vessel_factors: dict | None = None,
+                 ejection_scale: float = 1.0):
+        """``vessel_factors`` (vessel -> factor on its ``beta``) and ``ejection_scale`` (on
+        the ejection time) are 1 in the calibrated model; the model-error cohort
+        (:mod:`.synthetic`) draws them."""
         t0 = time.perf_counter()
         self.period, self.s, self.radii = period, s, dict(radii)
+        self.ejection_scale = ejection_scale
         self.segments = anatomy.SEGMENTS
         vessels = []
         for g in self.segments:
             r = radii[g.name]
+            f = 1.0 if vessel_factors is None else vessel_factors.get(g.name, 1.0)
             vessels.append(Vessel.artery(g.name, g.length, min(DX, g.length), math.pi * r * r,
-                                         stiffness.beta(r, s), P0=P_REF))
-        self.inlet = Flow(inflow.root_flow(cardiac_output, period))
+                                         f * stiffness.beta(r, s), P0=P_REF))
+        self.inlet = Flow(inflow.root_flow(cardiac_output, period,
+                                           ejection_scale=ejection_scale))
         conditions = {anatomy.INLET: self.inlet}
         for node, (R_p, R_d, C, P_out) in terminals.items():
             conditions[node] = RCR(R_p, R_d, C, P_out, P_C0=P_out + 90 * MMHG)
@@ -111,7 +118,8 @@ class SubjectModel:
 
     def set_cardiac_output(self, cardiac_output: float) -> None:
         if cardiac_output != self.cardiac_output:
-            self.inlet.waveform = inflow.root_flow(cardiac_output, self.period)
+            self.inlet.waveform = inflow.root_flow(cardiac_output, self.period,
+                                                   ejection_scale=self.ejection_scale)
             self.cardiac_output = cardiac_output
 
     def set_stiffness(self, s: float) -> None:

@@ -47,3 +47,14 @@ def test_the_model_error_cohort_is_made_by_a_richer_model():
     for k in ("SBP", "DBP", "PTT_dc", "ha.RI"):
         assert abs(a[k] - b[k]) <= 1e-9 * abs(a[k]), k
     assert abs(c["PTT_dc"] - a["PTT_dc"]) > 5e-4 or abs(c["SBP"] - a["SBP"]) > 400
+
+
+def test_the_bundled_model_error_cohort_is_regenerated(tmp_path):
+    bundled = REPO / "data" / "cohort" / "model_error_cohort.csv"
+    assert len(cohort.load(bundled).subjects) == 33
+    synthetic.main(["--n", "1", "--model-error", "--out", str(tmp_path)])
+    for name in ("model_error_cohort.csv", "model_error_cohort_truth.csv"):
+        row = [ln for ln in (tmp_path / name).read_text().splitlines() if ln.startswith("MER01")]
+        ref = [ln for ln in (bundled.parent / name).read_text().splitlines()
+               if ln.startswith("MER01")]
+        assert row == ref and row, name

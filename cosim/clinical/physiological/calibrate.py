@@ -17,7 +17,10 @@ Iteration (each step one periodic run of the same solver, continued from the pre
   arms, PP = SBP - DBP), starting from the scaling Jacobian ``diag(-1/2, -1/2)`` (transit
   time ``~ 1/sqrt(s)``; pulse pressure roughly ``~ 1/sqrt(C)``): both move the pulse pressure
   and the transit time, so they are solved for jointly; each step bounded to a factor 2,
-  ``s`` to 0.25-6 and ``C_T`` to ``[0.01, 20] x`` the population value.
+  ``s`` to 0.25-6 and ``C_T`` to ``[0.01, 20] x`` the population value. With ``C_T`` fixed
+  (what :mod:`.identifiability` finds for the readings of the cohort format) and
+  ``stiffness_weights`` given, ``s`` alone meets the combined condition of the transit time
+  and the pulse pressure (:func:`fit_subject`).
 
 until the misfits are below 0.25 mmHg (mid-pressure and pulse pressure), 0.1 ms and 0.5 % of
 every outlet's flow, or

@@ -181,7 +181,7 @@ def noisy(rng, col: str, value: float) -> float:
 
 def generate(n: int = 33, seed: int = SEED, say=lambda m: None, model_error: bool = False):
     """``model_error``: the readings made by the richer model of :func:`richer` (its draws
-    from a second stream, so the subjects' true parameters are those of the same seed)."""
+    from a second stream; the subjects differ where a draw is redrawn)."""
     rng = np.random.default_rng(seed)
     rng_me = np.random.default_rng(seed + 1)
     rows, truths, redrawn = [], [], 0

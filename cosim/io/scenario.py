@@ -1,23 +1,28 @@
 """Scenario files (YAML): one file describes a whole run. Reference: ``docs/scenario-format.md``.
 
-Loading validates strictly (pydantic models with unknown keys forbidden): every error names the
-file, the key path, the value and what is allowed. Values may carry units; plain numbers are in
-the key's documented default unit. The result is an immutable :class:`Scenario` that builds the
+Loading validates strictly against the schema (:mod:`cosim.io.schema`; unknown keys
+forbidden): every error names the file, the key path, the value and what is allowed
+(:mod:`cosim.io.schema_messages`). Values may carry units; plain numbers are in the key's
+documented default unit. The result is an immutable :class:`Scenario` that builds the
 solver, the probes and the stop rule.
 """
 
 from __future__ import annotations
 
-import difflib
-from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Annotated, Any, Callable, Literal, Optional, Union
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
+from cosim.io.schema import (
+    ComponentEnd, ComponentSpec, GaussianWaveform, LinkSpec, PaperCycleWaveform, ScenarioSpec,
+    TableWaveform, VesselSpec,
+)
+from cosim.io.schema_messages import describe
 from cosim.model import boundary_conditions as bc
+from cosim.model import end_kinds
 from cosim.io import limits as lim
 from cosim.core.errors import InputError
 from cosim.solve.observers import (
@@ -31,280 +36,27 @@ from cosim.core.units import to_si
 from cosim.model.vessel import Vessel
 
 
-_SI: dict[tuple, float] = {}
-"""Values already converted, by (type, value, unit): a network of thousands of vessels repeats
-the same few quantities, and a unit parse costs about a millisecond."""
-
-
-def _q(unit: str):
-    def convert(v):
-        if v is None:
-            return v
-        if isinstance(v, bool) or not isinstance(v, (str, int, float)):
-            return to_si(v, unit)          # refused there, with its message
-        key = (type(v), v, unit)
-        si = _SI.get(key)
-        if si is None:
-            si = to_si(v, unit)
-            if len(_SI) < 100_000:
-                _SI[key] = si
-        return si
-    return BeforeValidator(convert)
-
-
-Length = Annotated[float, _q("m")]
-Area_ = Annotated[float, _q("m^2")]
-Time = Annotated[float, _q("s")]
-Pressure_ = Annotated[float, _q("Pa")]
-Flow_ = Annotated[float, _q("m^3/s")]
-Velocity_ = Annotated[float, _q("m/s")]
-Density = Annotated[float, _q("kg/m^3")]
-Viscosity = Annotated[float, _q("Pa*s")]
-Beta = Annotated[float, _q("Pa/m")]
-Resistance_ = Annotated[float, _q("Pa*s/m^3")]
-Compliance = Annotated[float, _q("m^3/Pa")]
-Angle = Annotated[float, _q("degree")]
-
-
-class Strict(BaseModel):
-    # defer_build: the validators are built on the first cosim-format file, not at import (an
-    # openBF file never needs them)
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True,
-                              defer_build=True)
-
-
-class BloodSpec(Strict):
-    rho: Density = 1060.0
-    mu: Viscosity = 0.004
-    profile_order: float = Field(9.0, gt=0)
-    friction: Optional[Annotated[float, _q("m^2/s")]] = None
-
-
-class VesselSpec(Strict):
-    name: str = Field(min_length=1)
-    start: Optional[Union[str, int]] = Field(None, alias="from")
-    end: Optional[Union[str, int]] = Field(None, alias="to")
-    law: Literal["artery", "vein"] = "artery"
-    length: Length
-    dx: Length
-    radius: Optional[Length] = None
-    radius_in: Optional[Length] = None
-    radius_out: Optional[Length] = None
-    A0: Optional[Area_] = None
-    beta: Optional[Beta] = None
-    E: Optional[Pressure_] = None
-    h0: Optional[Length] = None
-    K: Optional[Pressure_] = None
-    P0: Pressure_ = 0.0
-    inclination: Angle = 0.0
-    profile_order: Optional[float] = Field(None, gt=0)
-
-
-class TableWaveform(Strict):
-    table: str
-    unit: Optional[str] = None
-    time_unit: str = "s"
-
-
-class GaussianWaveform(Strict):
-    gaussian: "GaussianParams"
-
-
-class GaussianParams(Strict):
-    amplitude: Union[float, str]
-    center: Time
-    width: Annotated[Time, Field(gt=0, description="standard deviation sigma [s]")]
-    baseline: Union[float, str] = 0.0
-
-
-GaussianWaveform.model_rebuild()
-
-
-class PaperCycleParams(Strict):
-    period: Time
-    peak: Union[float, str]
-    lowest: Union[float, str] = 0.0
-
-
-class PaperCycleWaveform(Strict):
-    """The paper's cardiac-cycle shape (section "Algorithm on liver parameters"): zero until
-    0.15 T, linear rise to ``peak`` at 0.25 T, linear fall to ``lowest`` at 0.42 T, back to zero
-    at 0.45 T, zero to the end of the cycle."""
-    paper_cycle: PaperCycleParams
-
-
-WaveformSpec = Union[float, str, TableWaveform, GaussianWaveform, PaperCycleWaveform]
-
-
-class _EndBase(Strict):
-    pass
-
-
-class FlowEnd(_EndBase):
-    type: Literal["flow"]
-    flow: WaveformSpec
-
-
-class PressureEnd(_EndBase):
-    type: Literal["pressure"]
-    pressure: WaveformSpec
-
-
-class AreaEnd(_EndBase):
-    type: Literal["area"]
-    area: WaveformSpec
-
-
-class VelocityEnd(_EndBase):
-    type: Literal["velocity"]
-    velocity: WaveformSpec
-
-
-class ClosedEnd(_EndBase):
-    type: Literal["closed"]
-
-
-class NonReflectingEnd(_EndBase):
-    type: Literal["nonreflecting"]
-
-
-class ResistanceEnd(_EndBase):
-    type: Literal["resistance"]
-    R: Resistance_
-    P_out: Pressure_ = 0.0
-
-
-class RCREnd(_EndBase):
-    type: Literal["rcr"]
-    R_p: Resistance_
-    R_d: Resistance_
-    C: Compliance
-    P_out: Pressure_ = 0.0
-    P_C0: Optional[Pressure_] = None
-
-
-class ComponentEnd(_EndBase):
-    """The vessel end is joined to a component (an FMU) through its flow and pressure
-    variables; for cosim's own models both default to the model's port."""
-    type: Literal["component"]
-    component: str
-    flow: Optional[str] = None
-    pressure: Optional[str] = None
-    flow_direction: Literal["in", "out"] = "in"
-    volume: Optional[str] = None
-
-
-@dataclass(frozen=True)
-class EndKind:
-    """One kind of vessel-end condition, in one place: its scenario keys (``spec``, whose
-    ``type`` literal is its name), what it prescribes, and how it becomes an
-    :class:`~cosim.model.boundary_conditions.EndCondition` (whose ``kind`` is the kernel code).
-    The scenario union, the error messages and the documentation check derive from
-    :data:`END_KINDS`."""
-
-    spec: type
-    meaning: str
-    build: Callable  # (scenario, spec, key) -> EndCondition
-
-    @property
-    def name(self) -> str:
-        return self.spec.model_fields["type"].annotation.__args__[0]
-
-
-def _prescribed(cls, field: str, unit: str):
-    def build(scen, e, key):
-        return cls(scen._waveform(getattr(e, field), unit, f"{key}.{field}"))
-    return build
-
-
-END_KINDS = (
-    EndKind(FlowEnd, "prescribed Q(t)", _prescribed(bc.Flow, "flow", "m^3/s")),
-    EndKind(PressureEnd, "prescribed p(t)", _prescribed(bc.Pressure, "pressure", "Pa")),
-    EndKind(AreaEnd, "prescribed A(t)", _prescribed(bc.Area, "area", "m^2")),
-    EndKind(VelocityEnd, "prescribed u(t)", _prescribed(bc.Velocity, "velocity", "m/s")),
-    EndKind(ClosedEnd, "u = 0", lambda scen, e, key: bc.Closed()),
-    EndKind(NonReflectingEnd, "absorbing end", lambda scen, e, key: bc.NonReflecting()),
-    EndKind(ResistanceEnd, "p = P_out + R Q",
-            lambda scen, e, key: bc.Resistance(e.R, e.P_out)),
-    EndKind(RCREnd, "three-element Windkessel",
-            lambda scen, e, key: bc.RCR(e.R_p, e.R_d, e.C, e.P_out, e.P_C0)),
-    EndKind(ComponentEnd, "joined to a 0-D component (FMU)",
-            lambda scen, e, key: scen._port(e, key)),
-)
-END_KIND_BY_NAME = {k.name: k for k in END_KINDS}
-
-EndSpec = Annotated[Union[tuple(k.spec for k in END_KINDS)], Field(discriminator="type")]
-
-
-class LinkSpec(Strict):
-    """An input taken from another component's output: ``{from: <component>.<output>}``."""
-    source: str = Field(alias="from", pattern=r"^[^.]+\.[^.]+$")
-
-
-ComponentInput = Union[bool, int, float, str, TableWaveform, GaussianWaveform, PaperCycleWaveform,
-                       LinkSpec]   # bool and int first: constants of non-Real FMU inputs
-
-
-class ComponentSpec(Strict):
-    """A 0-D component: ``fmu`` is one of cosim's model names (``Cosim.Organs.Liver``, from
-    ``fmus/``) or the path of any FMI 2.0/3.0 co-simulation FMU, relative to the scenario file."""
-    fmu: str = Field(min_length=1)
-    fmi: Literal["2.0", "3.0"] = "2.0"
-    parameter_set: Optional[str] = None
-    parameters: dict[str, Union[float, str]] = {}
-    inputs: dict[str, ComponentInput] = {}
-
-
-class NumericsSpec(Strict):
-    order: Literal[1, 2] = 2
-    limiter: Literal["minmod", "mc"] = "mc"
-    cfl: Optional[float] = Field(None, gt=0, le=1)
-    dt: Optional[Annotated[Time, Field(gt=0)]] = None
-    interface: Literal["implicit", "lagged"] = "implicit"
-    terminals: Literal["fmu", "native"] = "fmu"
-    threads: Union[Literal["auto"], Annotated[int, Field(ge=1)]] = "auto"
-
-
-class ProbeSpec(Strict):
-    name: str = Field(min_length=1)
-    vessel: Optional[str] = None
-    x: Length
-
-
-class PeriodicSpec(Strict):
-    tolerance: float = Field(1e-3, gt=0)
-    max_cycles: int = Field(30, ge=2)
-
-
-class RunSpec(Strict):
-    initial_state: Literal["mean_flow", "rest"] = "mean_flow"
-    period: Optional[Annotated[Time, Field(gt=0)]] = None
-    t_end: Optional[Annotated[Time, Field(gt=0)]] = None
-    cycles: Optional[int] = Field(None, ge=1)
-    periodic: Optional[PeriodicSpec] = None
-    sample_interval: Annotated[Time, Field(gt=0)] = 1e-3
-    no_limits: bool = False
-
-
-class OutputSpec(Strict):
-    plots: bool = True
-
-
-class ScenarioSpec(Strict):
-    name: str = Field(min_length=1)
-    description: str = ""
-    blood: BloodSpec = BloodSpec()
-    vessels: list[VesselSpec] = Field(min_length=1)
-    inlet: Optional[EndSpec] = None
-    outlet: Optional[EndSpec] = None
-    nodes: Optional[dict[Union[str, int], EndSpec]] = None
-    components: dict[str, ComponentSpec] = {}
-    numerics: NumericsSpec = NumericsSpec()
-    probes: list[ProbeSpec] = []
-    run: RunSpec
-    output: OutputSpec = OutputSpec()
-
-
+class EndBuilder:
+    """How a scenario's end (its validated spec) becomes its condition, from the kind's record
+    (:mod:`cosim.model.end_kinds`): a ``waveform`` key is read in its unit, quantity keys are
+    passed by name to the record's condition, a ``component`` end is joined to its component."""
+
+    def __init__(self, record: end_kinds.EndKind):
+        self.record = record
+
+    def build(self, scen: "Scenario", e, key: str) -> bc.EndCondition:
+        rec = self.record
+        if rec.condition is None:
+            return scen._port(e, key)
+        waves = [k for k in rec.keys if k.kind == "waveform"]
+        if waves:
+            w = waves[0]
+            return rec.condition(scen._waveform(getattr(e, w.name), w.unit, f"{key}.{w.name}"))
+        return rec.condition(**{k.name: getattr(e, k.name) for k in rec.keys})
+
+
+END_KIND_BY_NAME = {r.name: EndBuilder(r) for r in end_kinds.scenario_kinds()}
+"""{scenario ``type``: its builder}."""
 
 
 class Scenario:
@@ -701,96 +453,5 @@ def from_data(path: Path, data: dict, *, limits: bool = True) -> "Scenario":
     try:
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as err:
-        raise InputError(_describe(err, data), source=str(path)) from None
+        raise InputError(describe(err, data), source=str(path)) from None
     return Scenario(spec, path, limits=limits)
-
-
-def _describe(err: ValidationError, data) -> str:
-    """The most specific validation error, as 'key: what (got value); allowed: ...'."""
-    errors = err.errors()
-    e = max(errors, key=lambda x: (len(_clean(x["loc"])), x["type"] == "extra_forbidden"))
-    loc = e["loc"]
-    key = _key(loc)
-    if e["type"] == "extra_forbidden":
-        allowed = _allowed_keys(_clean(loc)[:-1], data)
-        hint = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
-        msg = f"{key}: unknown key"
-        if hint:
-            msg += f" (did you mean {hint[0]!r}?)"
-        return msg + f"; allowed keys here: {', '.join(allowed)}"
-    if e["type"] == "missing":
-        return f"{key}: missing value"
-    if e["type"] in ("union_tag_invalid", "union_tag_not_found"):
-        inp = e["input"].get("type") if isinstance(e["input"], dict) else e["input"]
-        return (f"{key}.type: unknown or missing end-condition type (got {inp!r}); allowed: "
-                + ", ".join(_END_BY_TYPE))
-    msg = e["msg"]
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    inp = e.get("input")
-    shown = "" if isinstance(inp, (dict, list)) or "(got" in msg else f" (got {inp!r})"
-    return f"{key}: {msg}{shown}"
-
-
-def _clean(loc) -> tuple:
-    """The location without the union-member tags that pydantic inserts."""
-    out = []
-    for part in loc:
-        if isinstance(part, str) and ("[" in part or part in _UNION_TAGS):
-            continue
-        if part in _END_BY_TYPE and out and (out[-1] in ("inlet", "outlet")
-                                             or (len(out) >= 2 and out[-2] == "nodes")):
-            continue
-        out.append(part)
-    return tuple(out)
-
-
-_UNION_TAGS = {"float", "str", "int", "bool", "TableWaveform", "GaussianWaveform",
-               "PaperCycleWaveform", "LinkSpec"}
-
-
-def _key(loc) -> str:
-    out = ""
-    for part in _clean(loc):
-        out += f"[{part}]" if isinstance(part, int) else ("." if out else "") + str(part)
-    return out
-
-
-def _allowed_keys(loc, data) -> list[str]:
-    model: Any = ScenarioSpec
-    node = data
-    for part in loc:
-        if isinstance(part, int):
-            node = node[part] if isinstance(node, list) and part < len(node) else None
-            continue
-        fields = getattr(model, "model_fields", {})
-        if part in fields:
-            ann = fields[part].annotation
-            node = node.get(part) if isinstance(node, dict) else None
-            model = _model_of(ann, node)
-        else:
-            # a discriminated-union tag in the location (e.g. 'rcr'): pick that member
-            model = _END_BY_TYPE.get(part, model)
-    return list(getattr(model, "model_fields", {}).keys())
-
-
-_END_BY_TYPE = {k.name: k.spec for k in END_KINDS}
-
-
-def _model_of(ann, node):
-    import typing
-    args = typing.get_args(ann)
-    origin = typing.get_origin(ann)
-    if isinstance(ann, type) and issubclass(ann, BaseModel):
-        return ann
-    if origin is list and args:
-        return _model_of(args[0], None)
-    if origin is typing.Annotated:
-        return _model_of(args[0], node)
-    for a in args:
-        m = _model_of(a, node)
-        if m is not None and isinstance(node, dict) and "type" in node:
-            return _END_BY_TYPE.get(node["type"], m)
-        if m is not None:
-            return m
-    return None

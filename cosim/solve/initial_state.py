@@ -7,10 +7,13 @@ cosim starts, by default, from the steady solution under the *mean* of each pres
 
 * each vessel is a resistor for the mean flow, ``R_v = int rho K_f / A0^2 dx`` (Poiseuille-like
   friction of the momentum equation; the convective term is neglected);
-* a terminal resistance or RCR is ``R`` (``R_p + R_d``) to ``P_out``, and so is a component
-  whose model cosim knows (:mod:`cosim.model.components.steady`); a non-reflecting end is the
-  characteristic impedance ``rho c0 / A0`` to the end's initial pressure; a closed end carries
-  no flow; a prescribed pressure fixes its node; a prescribed flow or velocity injects its mean;
+* every end enters as its kind's warm-start rule says (its record in
+  :mod:`cosim.model.end_kinds`, looked up by the condition's kernel code): a terminal
+  resistance or RCR is ``R`` (``R_p + R_d``) to ``P_out``, and so is a component whose model
+  cosim knows (its record in :mod:`cosim.model.components.records`); a non-reflecting end is
+  the characteristic impedance ``rho c0 / A0`` to the end's initial pressure; a closed end
+  carries no flow; a prescribed pressure fixes its node; a prescribed flow or velocity injects
+  its mean;
 * the node pressures solve Kirchhoff's law (a linear system), and then every cell gets the
   pressure interpolated along its vessel (``A = A(p)``) and its vessel's mean flow, every RCR
   capacitor its mean pressure ``P_out + Q R_d``, and every component its steady initial state.
@@ -22,9 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosim.model.boundary_conditions import mean_of
 from cosim.core.errors import InputError
-from cosim.numerics import codes
+from cosim.model import end_kinds
 from cosim.physics.tube_laws import VEIN, VEIN_EPS
 from cosim.solve.solver import NetworkSolver
 
@@ -55,59 +57,28 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         G[c, c] += g
         G[a, c] -= g
         G[c, a] -= g
+    starts = []                                   # (end, node, start) once p is known
     for (i, side), cond in net.conditions.items():
         node = index[net.nodes[i][side]]
         sign = 1.0 if side == 0 else -1.0          # +x flow at a start node enters the network
         v = net.vessels[i]
-        cell = 0 if side == 0 else -1
-        kind = cond.kind
-        if kind == codes.END_FLOW:
-            q = mean_of(cond.waveform, period)
-            if q is None:
-                return False
-            b[node] += sign * q
-        elif kind == codes.END_VELOCITY:
-            u = mean_of(cond.waveform, period)
-            if u is None:
-                return False
-            b[node] += sign * u * float(v.law.A0[cell])
-        elif kind in (codes.END_PRESSURE, codes.END_AREA):
-            m = mean_of(cond.waveform, period)
-            if m is None:
-                return False
-            if kind == codes.END_AREA:
-                m = float(v.law.resampled([cell]).pressure([m])[0])
-            fixed[node] = m
-        elif kind in (codes.END_RESISTANCE, codes.END_RCR):
-            par = cond.parameters()
-            R = par[codes.PAR_R] + (par[codes.PAR_RD] if kind == codes.END_RCR else 0.0)
-            G[node, node] += 1.0 / R
-            b[node] += par[codes.PAR_POUT] / R
-        elif kind in (codes.END_NONREFLECTING, codes.END_REFLECTION):
-            end_law = v.law.resampled([cell])
-            a0 = float(end_law.A0[0])
-            Z = rho * float(end_law.wave_speed(end_law.A0, rho)[0]) / a0
-            if kind == codes.END_REFLECTION:
-                rt = cond.R_t
-                if rt >= 1.0:
-                    continue
-                Z *= (1 + rt) / (1 - rt)
-            G[node, node] += 1.0 / Z
-            b[node] += float(v.law.P0[cell]) / Z
-        elif kind in (codes.END_PORT_P, codes.END_PORT_Q):
-            from cosim.model.components.steady import steady_model
-            model = steady_model(cond, period)
-            if model is None:
-                return False
-            R, p_ref, _ = model
-            G[node, node] += 1.0 / R
-            b[node] += p_ref / R
-        elif kind == codes.END_PERIODIC:
-            return False
-        else:
+        record = end_kinds.by_code(cond.kind)
+        if record is None:
             raise InputError(f"the warm start does not know the end condition "
-                             f"{cond.describe()} (kind {kind})", key="initial_state",
+                             f"{cond.describe()} (kind {cond.kind})", key="initial_state",
                              value="mean_flow", allowed="rest, or a known end condition")
+        st = record.steady(cond, end_kinds.Site(v.law, 0 if side == 0 else -1, rho), period)
+        if st is None:
+            return False
+        if st.Q is not None:
+            b[node] += sign * st.Q
+        elif st.p is not None:
+            fixed[node] = st.p
+        elif st.R is not None:
+            G[node, node] += 1.0 / st.R
+            b[node] += st.P_ref / st.R
+        if st.start is not None:
+            starts.append((2 * i + side, node, st.start))
     for node, p in fixed.items():
         G[node, :] = 0.0
         G[node, node] = 1.0
@@ -130,18 +101,8 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         sl = solver.cells(i)
         A_new[sl], Q_new[sl] = A, q
     solver.A[:], solver.Q[:] = A_new, Q_new
-    for (i, side), cond in net.conditions.items():
-        e = 2 * i + side
-        if cond.kind == codes.END_RCR:
-            node = index[net.nodes[i][side]]
-            par = cond.parameters()
-            q_term = (p_nodes[node] - par[codes.PAR_POUT]) / (par[codes.PAR_R] + par[codes.PAR_RD])
-            solver.end_st[e, codes.ST_PC] = par[codes.PAR_POUT] + q_term * par[codes.PAR_RD]
-        elif cond.kind in (codes.END_PORT_P, codes.END_PORT_Q):
-            from cosim.model.components.steady import steady_model
-            R, p_ref, start = steady_model(cond, period)
-            p = p_nodes[index[net.nodes[i][side]]]
-            cond.component.initial_parameters.update(start(p, (p - p_ref) / R))
+    for e, node, start in starts:
+        start(p_nodes[node], solver.end_st[e])
     solver.reset_incoming_invariants()
     if solver.fixed_dt:
         solver._check_fixed_dt()

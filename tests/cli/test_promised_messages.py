@@ -156,7 +156,7 @@ def test_a_long_load_says_it_is_reading(tmp_path, capsys, monkeypatch):
 def test_a_large_chain_converts_each_repeated_quantity_once(tmp_path):
     """Repeated quantities are converted once (a chain of 2,000 vessels: 10,000 unit strings,
     five distinct): the load does not parse a unit per value."""
-    from cosim.io import loader, scenario
+    from cosim.io import loader, schema
     n = 2000
     data = {"name": "chain", "run": {"t_end": "0.1 s"},
             "vessels": [{"name": f"v{i}", "from": f"n{i}", "to": f"n{i + 1}", "length": "1 cm",
@@ -166,10 +166,10 @@ def test_a_large_chain_converts_each_repeated_quantity_once(tmp_path):
                       f"n{n}": {"type": "resistance", "R": "1 mmHg*s/ml"}}}
     p = tmp_path / "chain.yaml"
     p.write_text(yaml.safe_dump(data))
-    scenario._SI.clear()
+    schema._SI.clear()
     scen = loader.load(p)
     assert len(scen.vessels) == n
-    assert len([k for k in scenario._SI if k[1] in ("1 cm", "2 mm", "400 kPa", "0.4 mm",
+    assert len([k for k in schema._SI if k[1] in ("1 cm", "2 mm", "400 kPa", "0.4 mm",
                                                      "2.5 mm")]) == 5
 
 

@@ -75,16 +75,17 @@ def test_fmu_instances_are_reset_and_reused_between_runs_of_a_scenario():
 
 
 def test_every_end_condition_kind_is_documented_and_known_to_the_warm_start():
-    """The end-condition registry (cosim.io.scenario.END_KINDS) is the one list: every kind is
-    in the format reference, and an unknown kernel code is an error, not a closed end."""
+    """The end-condition records (cosim.model.end_kinds.RECORDS) are the one list: every
+    scenario kind is in the format reference, and an unknown kernel code is an error, not a
+    closed end."""
     from cosim.model.boundary_conditions import EndCondition, Flow
     from cosim.core.errors import InputError
     from cosim.solve.initial_state import apply_mean_flow_state
-    from cosim.io.scenario import END_KINDS
+    from cosim.model.end_kinds import scenario_kinds
     from cosim.solve.solver import VesselSolver
     from coupling_helpers import BLOOD, carotid
     doc = (REPO / "docs" / "scenario-format.md").read_text()
-    for k in END_KINDS:
+    for k in scenario_kinds():
         assert f"| `{k.name}` |" in doc, k.name
 
     class Unknown(EndCondition):

@@ -1,64 +1,30 @@
 """cosim's own FMUs by model name, and FMU terminals in place of native ``rcr``/``resistance``.
 
 A scenario names one of cosim's models (``Cosim.Terminals.RCR``, ``Cosim.Organs.Liver``, ...)
-instead of a path; it resolves to the FMU built into ``fmus/fmi2/`` or ``fmus/fmi3/``. For these
-models the ports are known, so a vessel end can name the component alone:
+instead of a path; it resolves to the FMU built into ``fmus/fmi2/`` or ``fmus/fmi3/``. What
+cosim knows of each model (its default vessel port, steady state, terminal twin, thresholds)
+is its record in :mod:`cosim.model.components.records`; for a model with a default port a
+vessel end can name the component alone.
 
-=============================  =========  =========
-model                          flow       pressure
-=============================  =========  =========
-Cosim.Terminals.RCR            Q_in (in)  P_in (out)
-Cosim.Terminals.Resistance     Q_in (in)  P_in (out)
-Cosim.Terminals.RCRPressureInput  Q_in (out)  P_in (in)
-Cosim.Organs.Liver             Q_a (out)  P_a (in)
-=============================  =========  =========
-
-:func:`with_fmu_terminals` replaces every native RCR and resistance end of a network by a port
-to its own instance of the RCR or resistance FMU with the same parameters: the default of
-scenario files and openBF files (``terminals: native`` keeps the compiled native terminals).
+:func:`with_fmu_terminals` replaces every native end condition that a model's record is the
+twin of (RCR, resistance) by a port to its own instance of that FMU with the same
+parameters: the default of scenario files and openBF files (``terminals: native`` keeps the
+compiled native terminals).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
-from cosim.model import boundary_conditions as bc
 from cosim.model.components.component import Component, Port
+from cosim.model.components import records
 from cosim.fmi.fmu import FMUComponent
 from cosim.core import resources
 from cosim.core.errors import InputError
 
-KNOWN_PORTS = {
-    "Cosim.Terminals.RCR": ("Q_in", "P_in"),
-    "Cosim.Terminals.Resistance": ("Q_in", "P_in"),
-    "Cosim.Terminals.RCRPressureInput": ("Q_in", "P_in"),
-    "Cosim.Organs.Liver": ("Q_a", "P_a"),
-}
-
-
-@dataclass(frozen=True)
-class Threshold:
-    """A clinical threshold on the cycle mean of a model's variable: above ``above`` [SI] it
-    means ``meaning`` (``source``: where the threshold comes from)."""
-
-    variable: str
-    above: float
-    meaning: str
-    source: str
-
-
-#: thresholds that reports flag, per cosim model
-THRESHOLDS = {
-    "Cosim.Organs.LiverPortalFlow": (
-        Threshold("P_pv", 20.0 * 133.322387415,
-                  "portal hypertension: after a hepatectomy, a portal pressure above about "
-                  "20 mmHg predicts post-hepatectomy liver failure",
-                  "Allard et al. 2013 (Ann Surg 258:822): 21-22 mmHg at the end of major "
-                  "hepatectomy predicted liver failure and 90-day mortality; "
-                  "data/hepatectomy/measurements.csv"),
-    ),
-}
+#: thresholds that reports flag, per cosim model (from the records)
+THRESHOLDS = {m.name: m.thresholds for m in records.MODELS if m.thresholds}
 
 
 def flags(model_name: str, component: str, means: dict[str, float]) -> list[str]:
@@ -106,21 +72,18 @@ def resolve(ref: str, base: Path, fmi: str = "2.0") -> Path:
 
 def default_ports(model: str):
     """(flow, pressure) variable names of a known model's vessel port, or None."""
-    return KNOWN_PORTS.get(model)
+    m = records.model(model)
+    return None if m is None or m.port is None else (m.port.flow, m.port.pressure)
 
 
 def terminal_port(cond, name: str, fmi: str = "2.0") -> Port | None:
-    """The FMU twin of a native RCR or resistance end (None for other conditions)."""
-    if isinstance(cond, bc.RCR):
-        fmu = FMUComponent(model_fmu("Cosim.Terminals.RCR", fmi), name,
-                           {"R_p": cond.R_p, "R_d": cond.R_d, "C": cond.C, "P_out": cond.P_out,
-                            "P_C_0": cond.P_C0})
-    elif isinstance(cond, bc.Resistance):
-        fmu = FMUComponent(model_fmu("Cosim.Terminals.Resistance", fmi), name,
-                           {"R": cond.R, "P_out": cond.P_out})
-    else:
+    """The FMU twin of a native end condition that a model's record stands in for (RCR,
+    resistance); None for other conditions."""
+    m = records.twin_of(cond)
+    if m is None:
         return None
-    port = Port(Component(fmu), flow="Q_in", pressure="P_in")
+    fmu = FMUComponent(model_fmu(m.name, fmi), name, m.twin_parameters(cond))
+    port = Port(Component(fmu), flow=m.port.flow, pressure=m.port.pressure)
     port.native = cond
     return port
 
@@ -133,21 +96,20 @@ def _terminal_name(network, i, side) -> str:
 def terminal_names(network) -> list[str]:
     """The names :func:`with_fmu_terminals` gives the FMU terminals of a network."""
     return [_terminal_name(network, i, side) for (i, side), c in network.conditions.items()
-            if isinstance(c, (bc.RCR, bc.Resistance))]
+            if records.twin_of(c) is not None]
 
 
 def check_terminal_fmus(network, fmi: str = "2.0") -> None:
     """The InputError of :func:`model_fmu` if an FMU that :func:`with_fmu_terminals` needs is not
     built (checked before the kernels compile, so that the error comes in seconds)."""
     for c in network.conditions.values():
-        if isinstance(c, bc.RCR):
-            model_fmu("Cosim.Terminals.RCR", fmi)
-        elif isinstance(c, bc.Resistance):
-            model_fmu("Cosim.Terminals.Resistance", fmi)
+        m = records.twin_of(c)
+        if m is not None:
+            model_fmu(m.name, fmi)
 
 
 def with_fmu_terminals(network, fmi: str = "2.0"):
-    """The network with every native RCR and resistance end replaced by its FMU twin; each
+    """The network with every native end that a record is the twin of (RCR, resistance) replaced by its FMU twin; each
     component is named after its node (``terminal <node>``)."""
     conditions = {}
     for (i, side), cond in network.conditions.items():
@@ -157,4 +119,4 @@ def with_fmu_terminals(network, fmi: str = "2.0"):
 
 
 def has_native_terminals(network) -> bool:
-    return any(isinstance(c, (bc.RCR, bc.Resistance)) for c in network.conditions.values())
+    return any(records.twin_of(c) is not None for c in network.conditions.values())

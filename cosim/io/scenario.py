@@ -46,13 +46,13 @@ class EndBuilder:
 
     def build(self, scen: "Scenario", e, key: str) -> bc.EndCondition:
         rec = self.record
-        if rec.condition is None:
+        if rec.joined:
             return scen._port(e, key)
         waves = [k for k in rec.keys if k.kind == "waveform"]
         if waves:
             w = waves[0]
-            return rec.condition(scen._waveform(getattr(e, w.name), w.unit, f"{key}.{w.name}"))
-        return rec.condition(**{k.name: getattr(e, k.name) for k in rec.keys})
+            return rec.make(scen._waveform(getattr(e, w.name), w.unit, f"{key}.{w.name}"))
+        return rec.make(**{k.name: getattr(e, k.name) for k in rec.keys})
 
 
 END_KIND_BY_NAME = {r.name: EndBuilder(r) for r in end_kinds.scenario_kinds()}

@@ -52,7 +52,7 @@ def _clean(loc) -> tuple:
         if isinstance(part, str) and ("[" in part or part in _UNION_TAGS):
             continue
         if part in END_SPECS and out and (out[-1] in ("inlet", "outlet")
-                                             or (len(out) >= 2 and out[-2] == "nodes")):
+                                          or (len(out) >= 2 and out[-2] == "nodes")):
             continue
         out.append(part)
     return tuple(out)

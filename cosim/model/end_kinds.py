@@ -27,11 +27,15 @@ periodic pair of ends): the run starts at rest.
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable, Optional
 
+import numpy as np
+
+from cosim.core.errors import InputError
 from cosim.model import boundary_conditions as bc
 from cosim.model.components.records import steady_state
 from cosim.numerics import codes
@@ -47,7 +51,10 @@ class Key:
     ``kind``: ``"quantity"`` (a number or a quantity string, converted to ``unit``, SI in pint's
     syntax), ``"waveform"`` (a constant, table, gaussian or paper cycle in ``unit``), ``"text"``
     (a name) or ``"choice"`` (one of ``choices``). ``default``: :data:`REQUIRED`, a value, or
-    None (optional; ``default_doc`` then says what it means)."""
+    None (optional; ``default_doc`` then says what it means). For a kind whose condition is
+    made from its record (:class:`KeyedEnd`): ``slot``, the key's place in the kernel's
+    parameter row (``codes.PAR_*``), and ``check``: ``"positive"``, ``"nonnegative"`` or
+    ``"finite"``."""
 
     name: str
     kind: str = "quantity"
@@ -55,6 +62,8 @@ class Key:
     default: object = REQUIRED
     default_doc: Optional[str] = None
     choices: tuple = ()
+    slot: Optional[int] = None
+    check: str = "finite"
 
     @property
     def required(self) -> bool:
@@ -98,8 +107,9 @@ class EndKind:
 
     ``codes``: the kernel codes its conditions carry (a code belongs to one record);
     ``condition``: builds the :class:`~cosim.model.boundary_conditions.EndCondition` from the
-    keys' SI values, by keyword (a ``waveform`` key: the waveform), or None for a ``component``
-    end (the scenario joins it to its component); ``steady(cond, site, period)``: the warm-start
+    keys' SI values, by keyword (a ``waveform`` key: the waveform), or None: a
+    :class:`KeyedEnd` made from the record (its keys' ``slot``); ``joined``: the end is joined
+    to a component (the scenario builds its port); ``steady(cond, site, period)``: the warm-start
     rule (-> :class:`Steady` or None); ``meaning``: its doc line; ``keys_doc``: the docs' keys
     column, when the one made from ``keys`` does not say enough; ``scenario``: False for kinds
     that only openBF files or the Python API make (no scenario ``type``)."""
@@ -112,6 +122,13 @@ class EndKind:
     meaning: str
     keys_doc: Optional[str] = None
     scenario: bool = True
+    joined: bool = False
+
+    def make(self, *args, **values):
+        """The condition: ``condition(*args, **values)``, or a :class:`KeyedEnd` of ``values``."""
+        if self.condition is not None:
+            return self.condition(*args, **values)
+        return KeyedEnd(self, **values)
 
     def keys_text(self) -> str:
         """The docs' keys column: ``keys_doc``, or the keys with their units and defaults
@@ -142,6 +159,51 @@ class EndKind:
         """The kind's row in the table of ``docs/scenario-format.md``."""
         keys = self.keys_text()
         return f"| `{self.name}` | {keys}{' ' if keys else ''}| {self.meaning} |"
+
+
+class KeyedEnd(bc.EndCondition):
+    """A native end condition made from its record alone: the kernel code ``record.codes[0]``
+    and each key's SI value (checked as its ``check`` says) in its ``slot`` of the kernel's
+    parameter row; the values are also attributes by key name (``cond.Z``), for the
+    warm-start rule."""
+
+    def __init__(self, record: EndKind, **values):
+        self.record, self.kind = record, record.codes[0]
+        unknown = set(values) - {k.name for k in record.keys}
+        if unknown:
+            raise InputError(f"{record.name}: unknown key(s) {', '.join(sorted(unknown))}",
+                             key=sorted(unknown)[0],
+                             allowed=", ".join(k.name for k in record.keys))
+        self.values = {}
+        for k in record.keys:
+            v = values.get(k.name, k.default)
+            if v is REQUIRED:
+                raise InputError(f"{record.name} needs {k.name}", key=k.name,
+                                 allowed=f"a number [{k.unit}]")
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            if ok and k.check == "positive":
+                ok, want = v > 0, f"> 0 [{k.unit}]"
+            elif ok and k.check == "nonnegative":
+                ok, want = v >= 0, f">= 0 [{k.unit}]"
+            else:
+                want = f"a finite number [{k.unit}]"
+            if not ok:
+                raise InputError(f"{record.name} {k.name} must be {want.split(' [')[0]}",
+                                 key=k.name, value=v, allowed=want)
+            self.values[k.name] = float(v)
+            setattr(self, k.name, float(v))
+
+    def parameters(self) -> np.ndarray:
+        p = np.zeros(4)
+        for k in self.record.keys:
+            if k.slot is not None:
+                p[k.slot] = self.values[k.name]
+        return p
+
+    def describe(self) -> str:
+        return (f"{self.record.name}("
+                + ", ".join(f"{k.name}={self.values[k.name]:.4g}" for k in self.record.keys)
+                + ")")
 
 
 # ---- the warm-start rules -----------------------------------------------------------------
@@ -238,12 +300,15 @@ RECORDS: list[EndKind] = [
              Key("pressure", "text", default=None),
              Key("flow_direction", "choice", default="in", choices=("in", "out")),
              Key("volume", "text", default=None)),
-            None, _component,
-            "the end is joined to a 0-D component (FMU), see below and `docs/components.md`",
+            None, _component, joined=True,
+            meaning="the end is joined to a 0-D component (FMU), see below and "
+                    "`docs/components.md`",
             keys_doc="`component`: a name under `components`; `flow`, `pressure`: its variables "
                      "(default: the port of cosim's own models); `flow_direction`: `in` "
                      "(default: the FMU's flow is positive into the component) or `out` "
-                     "(positive out of it, e.g. a heart's aortic outflow)"),
+                     "(positive out of it, e.g. a heart's aortic outflow); `volume`: a "
+                     "pressure-input port's volume output, the FMU's integral of its port flow "
+                     "(optional; `docs/components.md`)"),
     EndKind("reflection", (codes.END_REFLECTION,), (Key("R_t", unit=""),), bc.Reflection,
             _reflecting, "openBF's reflection outlet `Rt` (openBF files only)", scenario=False),
     EndKind("periodic", (codes.END_PERIODIC,), (), bc.Periodic, _unavailable,

@@ -265,6 +265,8 @@ ENTRIES = (
           edits=((r"--out out/calibration",
                   "--out out/calibration --subjects SYN01 --twin 0 --chain paper"),),
           check=calibrated("out/calibration/parameters.csv", "out/calibration/validation.csv")),
+    Entry("docs/architecture.md", "IMPEDANCE = EndKind("),   # also run, and checked, by
+    #                                 tests/architecture/test_new_end_kind.py
     Entry("docs/components.md", "outlet = Port(liver, flow=\"Q_a\", pressure=\"P_a\")"),
     Entry("docs/organ-models.md", "simulate_fmu(\"fmus/fmi3/Cosim_Organs_Liver.fmu\""),
     Entry("docs/organ-models.md", "with FMUInstance(\"fmus/fmi2/Cosim_Organs_Liver.fmu\""),

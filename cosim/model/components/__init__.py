@@ -5,7 +5,8 @@
   its inputs and its ports to vessel ends;
 * :mod:`cosim.model.components.library` -- cosim's own FMUs by model name, and the FMU terminals
   that stand in for ``rcr`` and ``resistance`` ends;
-* :mod:`cosim.model.components.steady` -- the warm start of known models.
+* :mod:`cosim.model.components.records` -- one record per cosim organ model (default port,
+  steady state for the warm start, terminal twin, thresholds).
 """
 
 from cosim.model.components.component import Component, Link, Port

@@ -109,8 +109,8 @@ def check_terminal_fmus(network, fmi: str = "2.0") -> None:
 
 
 def with_fmu_terminals(network, fmi: str = "2.0"):
-    """The network with every native end that a record is the twin of (RCR, resistance) replaced by its FMU twin; each
-    component is named after its node (``terminal <node>``)."""
+    """The network with every native end that a record is the twin of (RCR, resistance)
+    replaced by its FMU twin; each component is named after its node (``terminal <node>``)."""
     conditions = {}
     for (i, side), cond in network.conditions.items():
         port = terminal_port(cond, _terminal_name(network, i, side), fmi)

@@ -16,6 +16,9 @@ flows and velocities are positive in the direction of increasing ``x``.
                               integrated exactly; ``P_C0`` is the initial capacitor pressure
 ``Periodic()``                the two ends are joined (both ends; for verification)
 ============================  =========================================================
+
+Each kind's record (its scenario keys, warm-start rule and line of the format reference) is
+in :mod:`cosim.model.end_kinds`.
 """
 
 from __future__ import annotations

@@ -77,10 +77,9 @@ class OrganModel:
     ``steady(component, port, period)``: ``(R, P_ref, start(p, q) -> initial parameters)`` or
     None; ``twin_of``: the native end condition class this model stands in for, and
     ``twin_parameters(cond)``: the FMU parameters of that condition; ``thresholds``: what
-    reports flag; ``summary``: a line for the docs."""
+    reports flag. What the model is: its section in ``docs/organ-models.md``."""
 
     name: str
-    summary: str
     port: Optional[PortSpec] = None
     steady: Optional[Callable] = None
     twin_of: Optional[type] = None
@@ -130,30 +129,24 @@ def _liver(comp, port, period):
 _FLOW_IN = PortSpec("Q_in", "P_in", takes="flow")
 
 MODELS: tuple[OrganModel, ...] = (
-    OrganModel("Cosim.Terminals.RCR", "three-element Windkessel, flow in, pressure out",
-               _FLOW_IN, _rcr, twin_of=bc.RCR,
+    OrganModel("Cosim.Terminals.RCR", _FLOW_IN, _rcr, twin_of=bc.RCR,
                twin_parameters=lambda c: {"R_p": c.R_p, "R_d": c.R_d, "C": c.C,
                                           "P_out": c.P_out, "P_C_0": c.P_C0}),
-    OrganModel("Cosim.Terminals.Resistance", "resistance to P_out, flow in, pressure out",
-               _FLOW_IN, _resistance, twin_of=bc.Resistance,
+    OrganModel("Cosim.Terminals.Resistance", _FLOW_IN, _resistance, twin_of=bc.Resistance,
                twin_parameters=lambda c: {"R": c.R, "P_out": c.P_out}),
-    OrganModel("Cosim.Terminals.RCRPressureInput", "three-element Windkessel, pressure in, "
-               "flow out", PortSpec("Q_in", "P_in", takes="pressure")),
-    OrganModel("Cosim.Terminals.RCRVenous", "Windkessel draining into a vein (two ports)"),
-    OrganModel("Cosim.Organs.Liver", "the paper's three-lobe liver, hepatic-artery port",
-               PortSpec("Q_a", "P_a", takes="pressure"), _liver),
-    OrganModel("Cosim.Organs.LiverPortalFlow", "three lobes fed by the portal flow (three ports)",
-               thresholds=(
-                   Threshold("P_pv", 20.0 * MMHG,
-                             "portal hypertension: after a hepatectomy, a portal pressure above "
-                             "about 20 mmHg predicts post-hepatectomy liver failure",
-                             "Allard et al. 2013 (Ann Surg 258:822): 21-22 mmHg at the end of "
-                             "major hepatectomy predicted liver failure and 90-day mortality; "
-                             "data/hepatectomy/measurements.csv"),)),
-    OrganModel("Cosim.Organs.Heart", "four chambers, valves, lungs (two ports)"),
-    OrganModel("Cosim.Organs.Splanchnic", "gut and spleen beds into the portal vein (three ports)"),
-    OrganModel("Cosim.Organs.SystemicBeds", "eight arterial beds into one venous compartment "
-               "(nine ports)"),
+    OrganModel("Cosim.Terminals.RCRPressureInput", PortSpec("Q_in", "P_in", takes="pressure")),
+    OrganModel("Cosim.Terminals.RCRVenous"),              # two ports: a scenario names them
+    OrganModel("Cosim.Organs.Liver", PortSpec("Q_a", "P_a", takes="pressure"), _liver),
+    OrganModel("Cosim.Organs.LiverPortalFlow", thresholds=(   # three ports
+        Threshold("P_pv", 20.0 * MMHG,
+                  "portal hypertension: after a hepatectomy, a portal pressure above about "
+                  "20 mmHg predicts post-hepatectomy liver failure",
+                  "Allard et al. 2013 (Ann Surg 258:822): 21-22 mmHg at the end of major "
+                  "hepatectomy predicted liver failure and 90-day mortality; "
+                  "data/hepatectomy/measurements.csv"),)),
+    OrganModel("Cosim.Organs.Heart"),                     # two ports
+    OrganModel("Cosim.Organs.Splanchnic"),                # three ports
+    OrganModel("Cosim.Organs.SystemicBeds"),              # nine ports
 )
 """Every cosim organ model, one record each."""
 

@@ -109,3 +109,16 @@ def test_every_kernel_code_of_an_end_has_one_record():
                  and isinstance(v, int)]
     owners = [[r.name for r in end_kinds.RECORDS if c in r.codes] for c in end_codes]
     assert all(len(o) == 1 for o in owners), dict(zip(end_codes, owners))
+
+
+def test_the_schema_classes_and_conditions_are_the_records():
+    """Each scenario kind's schema class has ``type`` and the record's keys, in order, required
+    as the record says; a record's condition takes its keys by name."""
+    import inspect
+    for rec in end_kinds.scenario_kinds():
+        fields = schema.END_SPECS[rec.name].model_fields
+        assert list(fields) == ["type"] + [k.name for k in rec.keys], rec.name
+        assert [fields[k.name].is_required() for k in rec.keys] == [k.required for k in rec.keys]
+        if rec.condition is not None and not any(k.kind == "waveform" for k in rec.keys):
+            names = set(inspect.signature(rec.condition).parameters)
+            assert {k.name for k in rec.keys} <= names, rec.name

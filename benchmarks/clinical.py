@@ -20,6 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmarks.report import figure
 from cosim.clinical import cohort as coh
 from cosim.clinical.config import Config
 from cosim.clinical.runner import run_cohort
@@ -92,21 +93,22 @@ def dask_throughput(n_workers: int, n_subjects: int = 8) -> float:
 
 def main() -> int:
     setup, wall, n = setup_overhead()
-    print(f"simulation_setup: {1e3 * setup:.2f} ms")
-    print(f"simulation_wall_mean: {1e3 * wall:.1f} ms")
-    print(f"simulation_setup_share: {100 * setup / wall:.1f} %")
+    figure("simulation_setup", 1e3 * setup, "ms", ".2f")
+    figure("simulation_wall_mean", 1e3 * wall, "ms", ".1f")
+    figure("simulation_setup_share", 100 * setup / wall, "%", ".1f", scaled=False)
     w, sims = physiological_cohort_wall()
-    print(f"calibrate_cohort_physiological_wall: {w:.1f} s ({sims} simulations)")
+    figure("calibrate_cohort_physiological_wall", w, "s", ".1f", note=f"({sims} simulations)")
     w, sims = physiological_cohort_wall(path=FORWARD_MODEL)
-    print(f"calibrate_forward_model_cohort_physiological_wall: {w:.1f} s ({sims} simulations)")
+    figure("calibrate_forward_model_cohort_physiological_wall", w, "s", ".1f",
+           note=f"({sims} simulations)")
     w, sims = cohort_wall()
-    print(f"calibrate_cohort_wall: {w:.1f} s")
-    print(f"calibrate_cohort_simulations_per_second: {sims / w:.1f} 1/s")
-    print(f"calibrate_cohort_workers: {os.cpu_count()} processes")
+    figure("calibrate_cohort_wall", w, "s", ".1f")
+    figure("calibrate_cohort_simulations_per_second", sims / w, "1/s", ".1f", scaled=False)
+    figure("calibrate_cohort_workers", os.cpu_count(), "processes", "d", scaled=False)
     one, two = dask_throughput(1), dask_throughput(2)
-    print(f"dask_throughput_1_worker: {60 * one:.1f} subjects/min")
-    print(f"dask_throughput_2_workers: {60 * two:.1f} subjects/min")
-    print(f"dask_speedup_2_vs_1_workers: {two / one:.2f} x")
+    figure("dask_throughput_1_worker", 60 * one, "subjects/min", ".1f", scaled=False)
+    figure("dask_throughput_2_workers", 60 * two, "subjects/min", ".1f", scaled=False)
+    figure("dask_speedup_2_vs_1_workers", two / one, "x", ".2f", scaled=False)
     return 0
 
 

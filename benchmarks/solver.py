@@ -8,6 +8,10 @@ dt = 1e-4 s, dx = 1 mm, 150 cells and an RCR outlet. Then openBF's Boileau et al
 adan56); openBF reports 0.15-0.20 s (cca), 0.8-1.0 s (ibif) and 20-25 s (adan56) on one thread
 of its machine. The network solver's threads: adan56's step on one thread and on all of
 numba's threads (issue 11: >= 1.7x on two).
+
+Every time figure is followed by the calibrator kernel's time measured right after it and the
+figure scaled to the targets' machine (:mod:`benchmarks.report`); the figures under a competing
+load are not scaled (the load is the point of them).
 """
 
 from __future__ import annotations
@@ -18,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.calibrator import REFERENCE_NS, calibrator_ns
+from benchmarks.report import figure
 from cosim.model.boundary_conditions import RCR, Flow, PeriodicTable
 from cosim.solve.observers import Probe, StopAfterCycles
 from cosim.physics.blood import Blood
@@ -154,32 +160,36 @@ def main(quick: bool = False) -> int:
     rep = 2 if quick else 5
     ns_per_cell_step(150, 1, 10, 1)   # compile
     ns_per_cell_step(150, 2, 10, 1)
-    print(f"kinetic_order1_150_cells: {ns_per_cell_step(150, 1, steps, rep):.1f} ns/cell-step")
-    print(f"kinetic_order1_1500_cells: {ns_per_cell_step(1500, 1, steps // 10, rep):.1f} ns/cell-step")
-    print(f"kinetic_order2_150_cells: {ns_per_cell_step(150, 2, steps, rep):.1f} ns/cell-step")
-    print(f"kinetic_order2_1500_cells: {ns_per_cell_step(1500, 2, steps // 10, rep):.1f} ns/cell-step")
-    print(f"cardiac_cycle_150_cells_rcr_dt1e-4: {cardiac_cycle_seconds(rep):.4f} s")
+    figure("calibrator_kernel", calibrator_ns(repeats=20), "ns/cell-step", ".2f", scaled=False)
+    figure("calibrator_reference", REFERENCE_NS, "ns/cell-step", ".2f", scaled=False)
+    for order in (1, 2):
+        for cells, n in ((150, steps), (1500, steps // 10)):
+            figure(f"kinetic_order{order}_{cells}_cells", ns_per_cell_step(cells, order, n, rep),
+                   "ns/cell-step", ".1f")
+    figure("cardiac_cycle_150_cells_rcr_dt1e-4", cardiac_cycle_seconds(rep), "s", ".4f")
     models = REPO / "scenarios" / "openbf" / "boileau2015"
     cases = ["cca", "ibif"] + ([] if quick else ["adan56"])
     for case in cases:
         wall, cycles, cells = to_periodic_state(models / case / f"{case}.yaml")
-        print(f"openbf_{case}_to_periodic_state: {wall:.3f} s")
-        print(f"openbf_{case}_cycles: {cycles} cycles")
+        figure(f"openbf_{case}_to_periodic_state", wall, "s")
+        figure(f"openbf_{case}_cycles", cycles, "cycles", "d", scaled=False)
     one, many, n = threads_speedup(models / "adan56" / "adan56.yaml", 300 if quick else 2000,
                                    rep)
-    print(f"openbf_adan56_step_one_thread: {one * 1e6:.0f} us")
-    print(f"openbf_adan56_step_{n}_threads: {many * 1e6:.0f} us")
-    print(f"openbf_adan56_threads_speedup: {one / many:.2f} x")
+    figure("openbf_adan56_step_one_thread", one * 1e6, "us", ".0f")
+    figure(f"openbf_adan56_step_{n}_threads", many * 1e6, "us", ".0f")
+    figure("openbf_adan56_threads_speedup", one / many, "x", ".2f", scaled=False)
     if max_threads() >= 2:
         one, two, fraction = threads_under_load(models / "adan56" / "adan56.yaml",
                                                 600 if quick else 3000)
-        print(f"openbf_adan56_step_one_thread_under_load: {one * 1e6:.0f} us")
-        print(f"openbf_adan56_step_2_threads_under_load: {two * 1e6:.0f} us")
-        print(f"openbf_adan56_threads_speedup_under_load: {one / two:.2f} x")
-        print(f"openbf_adan56_parallel_step_fraction_under_load: {fraction:.2f}")
+        figure("openbf_adan56_step_one_thread_under_load", one * 1e6, "us", ".0f", scaled=False)
+        figure("openbf_adan56_step_2_threads_under_load", two * 1e6, "us", ".0f", scaled=False)
+        figure("openbf_adan56_threads_speedup_under_load", one / two, "x", ".2f", scaled=False)
+        figure("openbf_adan56_parallel_step_fraction_under_load", fraction, "", ".2f",
+               scaled=False)
     ideal, power2 = local_time_stepping_gain(models / "adan56" / "adan56.yaml")
-    print(f"openbf_adan56_local_time_stepping_ideal_gain: {ideal:.2f} x")
-    print(f"openbf_adan56_local_time_stepping_power_of_two_gain: {power2:.2f} x")
+    figure("openbf_adan56_local_time_stepping_ideal_gain", ideal, "x", ".2f", scaled=False)
+    figure("openbf_adan56_local_time_stepping_power_of_two_gain", power2, "x", ".2f",
+           scaled=False)
     from benchmarks.coupling import main as coupling
     coupling(quick)
     from benchmarks.startup import main as startup

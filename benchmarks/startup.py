@@ -31,6 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmarks.report import figure
+
 REPO = Path(__file__).resolve().parent.parent
 CCA = REPO / "scenarios" / "openbf" / "boileau2015" / "cca" / "cca.yaml"
 
@@ -124,17 +126,18 @@ def main(quick: bool = False) -> int:
         out = Path(tmp) / "cca"
         wall, cpu = best_process(cca_run_args(out), rep)
         wall_np, cpu_np = best_process(cca_run_args(out, "--no-plots"), rep)
-        print(f"cosim_run_cca_process: {wall:.3f} s")
-        print(f"cosim_run_cca_process_cpu: {cpu:.3f} s")
-        print(f"cosim_run_cca_process_no_plots: {wall_np:.3f} s")
-        print(f"cosim_run_cca_process_no_plots_cpu: {cpu_np:.3f} s")
-        print(f"plots_cca: {wall - wall_np:.3f} s")
-        print(f"plots_cca_cpu: {cpu - cpu_np:.3f} s")
-        print(f"import_cosim_cli: {best_import_seconds(['-c', 'import cosim.cli'], rep, 'cosim.cli'):.3f} s")
-        print(f"imports_cosim_run_cca: "
-              f"{best_import_seconds(cca_run_args(out, '--no-plots'), rep):.3f} s")
-    print(f"kernels_from_cache: {kernels_from_cache(rep):.3f} s")
-    print(f"fmu_terminal_start: {fmu_terminal_start(rep) * 1e3:.1f} ms")
+        figure("cosim_run_cca_process", wall, "s")
+        figure("cosim_run_cca_process_cpu", cpu, "s")
+        figure("cosim_run_cca_process_no_plots", wall_np, "s")
+        figure("cosim_run_cca_process_no_plots_cpu", cpu_np, "s")
+        figure("plots_cca", wall - wall_np, "s")
+        figure("plots_cca_cpu", cpu - cpu_np, "s")
+        figure("import_cosim_cli",
+               best_import_seconds(['-c', 'import cosim.cli'], rep, 'cosim.cli'), "s")
+        figure("imports_cosim_run_cca",
+               best_import_seconds(cca_run_args(out, '--no-plots'), rep), "s")
+    figure("kernels_from_cache", kernels_from_cache(rep), "s")
+    figure("fmu_terminal_start", fmu_terminal_start(rep) * 1e3, "ms", ".1f")
     return 0
 
 

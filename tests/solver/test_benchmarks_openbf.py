@@ -23,7 +23,9 @@ def _run(name, terminals=None):
 
 def test_common_carotid_against_3d_reference():
     """After phase alignment of the last cycle, RMS errors at mid-length <= 2 % of the range
-    for pressure and for flow (openBF: 0.6 % and 0.5 %; cosim: about 0.35 % and 0.4 %)."""
+    for pressure and for flow (openBF: 0.6 % and 0.5 %). The figures docs/solver.md quotes
+    are checked to their last digit: 0.28 % (P) and 0.40 % (Q) with both aligned on the flow,
+    0.22 % for P aligned on itself."""
     scen, res = _run("cca")
     assert res.stop.converged
     sl = res.last_cycle()
@@ -40,6 +42,12 @@ def test_common_carotid_against_3d_reference():
     e_q = min(errs_q) / np.ptp(ref[:, 2])
     e_p = np.sqrt(np.mean((np.interp((ref[:, 0] + s_best) % T, t, P) - ref[:, 1]) ** 2)) / np.ptp(ref[:, 1])
     assert e_p < 0.006 and e_q < 0.005, (e_p, e_q)   # the issue asks 2 %; openBF reaches this
+    errs_p = [np.sqrt(np.mean((np.interp((ref[:, 0] + s) % T, t, P) - ref[:, 1]) ** 2))
+              for s in shifts]
+    e_p_own = min(errs_p) / np.ptp(ref[:, 1])
+    quoted = {"P": 0.28, "Q": 0.40, "P aligned on itself": 0.22}     # docs/solver.md, in %
+    got = {"P": 100 * e_p, "Q": 100 * e_q, "P aligned on itself": 100 * e_p_own}
+    assert all(abs(got[k] - quoted[k]) <= 0.005 for k in quoted), (got, quoted)
     # the 3-D cycle starts about 0.056 s later than ours (as the FV reference's does)
     assert 0.0 <= s_best < 0.15, s_best
 

@@ -11,7 +11,7 @@ cosim starts, by default, from the steady solution under the *mean* of each pres
   whose model cosim knows (:mod:`cosim.model.components.steady`); a non-reflecting end is the
   characteristic impedance ``rho c0 / A0`` to the end's initial pressure; a closed end carries
   no flow; a prescribed pressure fixes its node; a prescribed flow or velocity injects its mean;
-* the node pressures solve Kirchhoff's law (a linear system), and then every cell gets the
+* the node pressures solve Kirchhoff's law (a sparse linear system), and then every cell gets the
   pressure interpolated along its vessel (``A = A(p)``) and its vessel's mean flow, every RCR
   capacitor its mean pressure ``P_out + Q R_d``, and every component its steady initial state.
 
@@ -20,7 +20,11 @@ If a prescribed end's mean cannot be taken (a function without a period) the sta
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+from scipy.sparse import lil_matrix
+from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
 from cosim.model.boundary_conditions import mean_of
 from cosim.core.errors import InputError
@@ -36,7 +40,7 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
     node_names = sorted({n for pair in net.nodes for n in pair})
     index = {n: i for i, n in enumerate(node_names)}
     N = len(node_names)
-    G = np.zeros((N, N))
+    G = lil_matrix((N, N))        # sparse: a chain of 20,000 vessels would need 3.2 GB dense
     b = np.zeros(N)
     fixed: dict[int, float] = {}
     R_v = []
@@ -109,13 +113,14 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
                              f"{cond.describe()} (kind {kind})", key="initial_state",
                              value="mean_flow", allowed="rest, or a known end condition")
     for node, p in fixed.items():
-        G[node, :] = 0.0
-        G[node, node] = 1.0
+        G.rows[node], G.data[node] = [node], [1.0]
         b[node] = p
-    try:
-        p_nodes = np.linalg.solve(G, b)
-    except np.linalg.LinAlgError:
-        return False
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MatrixRankWarning)
+        try:
+            p_nodes = spsolve(G.tocsc(), b)
+        except (MatrixRankWarning, RuntimeError):
+            return False
     if not np.all(np.isfinite(p_nodes)):
         return False
     A_new, Q_new = solver.A.copy(), solver.Q.copy()

@@ -49,3 +49,22 @@ def test_warm_start_is_close_to_the_periodic_mean():
               period=scen.period)
     P_mean = res.series.values("P")[res.last_cycle(), j].mean()
     assert P_start == pytest.approx(P_mean, rel=0.03)
+
+
+def test_the_warm_start_of_a_long_chain_is_a_sparse_solve():
+    """A chain of 5,000 vessels (5,001 nodes; a dense Kirchhoff matrix would be 200 MB, and
+    3.2 GB at 20,000 vessels) warm-starts to the chain's exact steady state: one flow through
+    every vessel, pressures falling along the chain to the outlet's resistance."""
+    n = 5000
+    vs = [Vessel.artery(f"v{i}", 0.01, 5e-3, 1.5e-5, 4e7) for i in range(n)]
+    Q0 = 2e-6
+    net = Network.from_nodes(vs, [(f"n{i}", f"n{i + 1}") for i in range(n)],
+                             {"n0": Flow(Q0), f"n{n}": Resistance(1e9)})
+    s = NetworkSolver(net, Blood(), order=1)
+    assert apply_mean_flow_state(s)
+    np.testing.assert_allclose(s.Q, Q0, rtol=1e-9)
+    R_v = float(np.sum(s.blood.rho * s.kf[0] / vs[0].law.A0**2) * vs[0].dx)   # one vessel
+    P_in = s.sample(s.probe_plan(np.array([0]), np.array([0.0])))[3, 0]
+    P_out = s.sample(s.probe_plan(np.array([n - 1]), np.array([0.01])))[3, 0]
+    assert P_in == pytest.approx(Q0 * (1e9 + n * R_v), rel=1e-3)
+    assert Q0 * 1e9 < P_out < Q0 * (1e9 + R_v)          # within the last vessel

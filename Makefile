@@ -22,7 +22,8 @@ TEST_STAMP := $(VENV)/.installed-test
 KERNELS := $(VENV)/.kernels
 KERNEL_SOURCES := $(wildcard cosim/physics/*.py cosim/numerics/*.py) cosim/core/jit.py
 RUN_PKGS   := libgomp1
-# gcc is installed with its recommended packages (libc6-dev: the C library's headers)
+# gcc is installed with its recommended packages (libc6-dev: the C library's headers); it also
+# brings libatomic1, which libcosimpy (libcosim in the tests) needs; libtbb12 is for ecospy (Ecos)
 CC_PKGS    := gcc libtbb12
 CROSS_PKGS := gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user wine64 \
               cmake g++

@@ -117,14 +117,14 @@ def _physiological(args, cohort, cfg, say, scheduler) -> int:
     experiment is the cohort's truth file, when there is one)."""
     from .physiological.report import cohort_figures, write
 
-    if args.ssp:
-        say("  --ssp: not available with the physiological chain yet (use --chain paper)")
     t0 = time.perf_counter()
     run = _run_or_report_interrupt(args, cohort, cfg, say, scheduler, chain="physiological")
     if isinstance(run, int):
         return run
     command = _command_line()
     write(args.out, cohort, run, command=command)
+    if args.ssp:
+        export_ssp(Path(args.out), cohort, run, cfg, args.ssp, say)
     failed = [k for k, r in run.records.items() if r.get("status") == "failed"]
     for k in failed:
         say(f"  failed {k}: {run.records[k].get('error', '').splitlines()[0]}")
@@ -160,11 +160,12 @@ def ssp_ids(cohort, which: str) -> list[str]:
 
 
 def export_ssp(out: Path, cohort, run, cfg, which: str, say) -> list[Path]:
-    """SSP archives of the calibrated livers (identifiable chain, else the paper chain)."""
+    """SSP archives of the calibrated livers: the setting the physiological chain ran the liver
+    FMU with, or the paper's (its identifiable chain, else the paper chain)."""
     from cosim.core.errors import InputError
     from cosim.lumped import parameter_sets
 
-    from .ssp import export_liver, liver_values
+    from .ssp import export_liver, liver_values, values_from_setting
 
     ids = ssp_ids(cohort, which)
     base = dict(parameter_sets.get(cfg.liver_set).parameters)
@@ -173,12 +174,22 @@ def export_ssp(out: Path, cohort, run, cfg, which: str, say) -> list[Path]:
         rec = run.records.get(sid)
         if rec is None:
             raise InputError("no such subject in the cohort", key="--ssp", value=sid)
-        chain = rec.get("identifiable") or rec.get("paper")
-        if not chain:
-            say(f"  no SSP for {sid}: it has no calibrated liver ({rec.get('status')})")
-            continue
-        p = export_liver(out / "ssp" / f"{sid}.ssp", liver_values(chain, cfg, base), name=sid)
-        paths.append(p)
+        if rec.get("chain") == "physiological":
+            fmu = (rec.get("liver") or {}).get("fmu") or {}
+            if "setting" not in fmu:
+                why = fmu.get("error") or ("its record predates the SSP export: remove "
+                                           f"{out}/subjects/{sid}.json and rerun to recompute it"
+                                           if fmu else rec.get("status"))
+                say(f"  no SSP for {sid}: it has no calibrated liver ({why})")
+                continue
+            values = values_from_setting(fmu["setting"], base)
+        else:
+            chain = rec.get("identifiable") or rec.get("paper")
+            if not chain:
+                say(f"  no SSP for {sid}: it has no calibrated liver ({rec.get('status')})")
+                continue
+            values = liver_values(chain, cfg, base)
+        paths.append(export_liver(out / "ssp" / f"{sid}.ssp", values, name=sid))
     if paths:
         say(f"wrote {len(paths)} SSP archive(s) to {out}/ssp/")
     return paths

@@ -248,7 +248,8 @@ ENTRIES = (
           instead=(Instead("--scheduler tcp://host:8786",
                            "needs a running Dask cluster; tests/clinical/test_dask.py runs the "
                            "subjects on a local one", check_scheduler_option),),
-          check=calibrated("out/cal/parameters.csv", "out/cal/report.md", "out/cal/ssp/SYN01.ssp")),
+          check=calibrated("out/cal/physiological.csv", "out/cal/report.md",
+                           "out/cal/ssp/SYN01.ssp")),
     Entry("README.md", ".venv/bin/cosim run SCENARIO.yaml --out DIR    # any scenario",
           prepare=tiny_scenario(),
           edits=((r"\bDIR\b", "out/use"), (r"\bA\.yaml", RCR_LIVER[0]),

@@ -197,6 +197,13 @@ def test_ecos_runs_the_archive_like_cosim(archive):
     assert ecos[-1, 0] == pytest.approx((CHAIN["P_a"] - ecos[-1, 3]) / CHAIN["R_ha"], rel=1e-9)
 
 
+def test_ecos_applies_the_set_only_when_it_is_named(archive):
+    """What docs/clinical.md says of Ecos: its SSP reader makes the binding a named set, and
+    ``init()`` without the name runs the FMU's own defaults (a change of Ecos fails here)."""
+    unnamed = ecos_run(archive, 20, parameter_set=None)
+    assert not np.allclose(unnamed, own_run(_values(), 20), rtol=1e-3)
+
+
 def test_libcosim_runs_the_archive_like_cosim(archive):
     theirs = libcosim_run(archive)
     np.testing.assert_allclose(theirs, own_run(_values()), rtol=1e-12, atol=0)

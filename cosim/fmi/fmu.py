@@ -152,6 +152,10 @@ class FMUComponent:
         self.variables: dict[str, Variable] = {}
         self._arrays = {v.name for v in md.modelVariables if getattr(v, "dimensions", None)}
         self._items = {}
+        self._max_size = {}       # FMI 3.0 <Binary maxSize=...> (fmpy does not read it)
+        for b in root.iter("Binary"):
+            if b.get("name") and (b.get("maxSize") or "").isdigit():
+                self._max_size[b.get("name")] = int(b.get("maxSize"))
         for v in md.modelVariables:
             if v.type == "Enumeration" and v.declaredType is not None:
                 self._items[v.name] = {i.name: int(i.value) for i in v.declaredType.items}
@@ -195,7 +199,8 @@ class FMUComponent:
         """A constant for a non-real variable ``v``, checked against its type: an integer in the
         type's range (and the variable's min/max) for Integer and Int8...UInt64, ``true`` or
         ``false`` for Boolean, an item name or value of its type for Enumeration, text for
-        String, a number for Float32. Returns the value as fmpy sets it."""
+        String, a number for Float32, bytes or their hex digits for Binary
+        (:meth:`_binary`). Returns the value as fmpy sets it."""
         t = v.type
         if t in _INT_RANGE or t == "Enumeration":
             items = self._items.get(v.name, {})
@@ -235,10 +240,37 @@ class FMUComponent:
             return value
         if t == "Float32":
             return self.to_fmu_unit(v, value, key)
+        if t == "Binary":
+            return self._binary(v, value, key)
         raise self._err(f"variable {v.name!r} is of type {t}, which cosim cannot set",
                         key=key, value=value,
                         allowed="inputs of type Real/Float64, Float32, Integer (Int8...UInt64), "
-                                "Boolean, Enumeration or String")
+                                "Boolean, Enumeration, String or Binary")
+
+    def _binary(self, v: Variable, value, key: str) -> bytes:
+        """An FMI 3.0 Binary constant: bytes, or their hex digits as FMI writes a Binary start
+        value (``"666f6f"`` is ``b"foo"``; ``0x`` before them is allowed), at most the
+        variable's ``maxSize`` bytes."""
+        allowed = ("bytes as hex digits, two per byte, quoted in a scenario file (e.g. "
+                   "'666f6f' for the 3 bytes 'foo')")
+        if isinstance(value, (bytes, bytearray)):
+            data = bytes(value)
+        elif isinstance(value, str):
+            digits = value.strip()
+            digits = digits[2:] if digits[:2].lower() == "0x" else digits
+            try:
+                data = bytes.fromhex(digits)
+            except ValueError:
+                raise self._err(f"variable {v.name!r} is of type Binary and this is not hex "
+                                "digits", key=key, value=value, allowed=allowed) from None
+        else:
+            raise self._err(f"variable {v.name!r} is of type Binary", key=key, value=value,
+                            allowed=allowed)
+        limit = self._max_size.get(v.name)
+        if limit is not None and len(data) > limit:
+            raise self._err(f"{len(data)} bytes is more than {v.name!r} takes (maxSize "
+                            f"{limit})", key=key, value=value, allowed=f"at most {limit} bytes")
+        return data
 
     def check_quantity(self, v: Variable, dimension: str, key: str):
         """Check that a port variable's declared unit has the expected dimension
@@ -360,6 +392,11 @@ def _start(v):
         return str(v.start).lower() in ("true", "1")
     if v.type == "String":
         return str(v.start)
+    if v.type == "Binary":
+        try:
+            return bytes.fromhex(str(v.start))
+        except ValueError:
+            return None
     try:
         return int(v.start)
     except (TypeError, ValueError):

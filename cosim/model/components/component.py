@@ -35,7 +35,7 @@ class Link:
 @dataclass(frozen=True)
 class Setting:
     """A constant for an input that is not real-valued (Integer, Boolean, Enumeration, String,
-    FMI 3.0's Int8...UInt64 and Float32), checked against the variable's type
+    FMI 3.0's Int8...UInt64, Float32 and Binary), checked against the variable's type
     (:meth:`cosim.fmi.fmu.FMUComponent.typed_constant`) and set once, at initialization."""
 
     value: object
@@ -45,7 +45,8 @@ class Component:
     """An FMU in a run: ``inputs`` maps its other input variables to a number [SI], a string
     with a unit, a :class:`~cosim.model.boundary_conditions.Waveform` or a :class:`Link`; an
     input that is not real-valued takes a constant of its type (an integer, ``True``/``False``,
-    an enumeration item's name or value, a text), kept as a :class:`Setting`."""
+    an enumeration item's name or value, a text, bytes or their hex digits), kept as a
+    :class:`Setting`."""
 
     def __init__(self, fmu: FMUComponent, inputs: dict | None = None, *, key: str | None = None):
         self.fmu = fmu

@@ -154,8 +154,9 @@ def test_omsimulator_reader_rules(tmp_path):
     2940ef11) refuses: a model or system name that is not an identifier; a root child other
     than System, Units, Enumerations, DefaultExperiment; a system without the org.openmodelica
     annotation that gives its type and master (its first ssc:Annotation); a component child
-    other than Connectors, ElementGeometry, ParameterBindings; a binding whose file is not in
-    the archive."""
+    other than Connectors, ElementGeometry, ParameterBindings; a connector of another kind or
+    type than it knows (Connector::NewConnector); a binding whose file is not in the
+    archive."""
     p = export_liver(tmp_path / "001.ssp", _values(), name="001")
     z = zipfile.ZipFile(p)
     root = ET.fromstring(z.read("SystemStructure.ssd"))
@@ -177,6 +178,9 @@ def test_omsimulator_reader_rules(tmp_path):
         assert comp.get("type") == "application/x-fmu-sharedlibrary"
         assert {c.tag.split("}")[1] for c in comp} <= {"Connectors", "ElementGeometry",
                                                        "ParameterBindings"}
+        for c in comp.find("ssd:Connectors", NS):     # Connector::NewConnector
+            assert c.get("kind") in ("input", "output", "parameter", "calculatedParameter")
+            assert c.find("ssc:Real", NS) is not None and ident.fullmatch(c.get("name"))
         for b in comp.find("ssd:ParameterBindings", NS):
             assert b.get("source") in z.namelist() and b.get("source").endswith(".ssv")
         md = zipfile.ZipFile(z.open(comp.get("source"))).read("modelDescription.xml")

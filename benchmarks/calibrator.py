@@ -98,8 +98,10 @@ def initial_state(n: int = 1000, dx: float = 1e-3):
     return A, Q, beta, A0, dx, dt
 
 
-def calibrator_ns(cells: int = 1000, steps: int = 100, repeats: int = 5) -> float:
-    """The kernel's best time per cell-step [ns] over ``repeats`` runs, from a fresh state."""
+def calibrator_ns(cells: int = 1000, steps: int = 1000, repeats: int = 5) -> float:
+    """The kernel's best time per cell-step [ns] over ``repeats`` runs, from a fresh state
+    (by default five runs of about 20 ms: long enough to see the load a figure of seconds sees,
+    best-of like the figures)."""
     A, Q, beta, A0, dx, dt = initial_state(cells)
     kinetic_steps(A.copy(), Q.copy(), beta, A0, dx, dt, 1)          # compile or load
     best = math.inf

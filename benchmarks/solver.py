@@ -176,7 +176,7 @@ def main(quick: bool = False) -> int:
     one, many, n = threads_speedup(models / "adan56" / "adan56.yaml", 300 if quick else 2000,
                                    rep)
     figure("openbf_adan56_step_one_thread", one * 1e6, "us", ".0f")
-    figure(f"openbf_adan56_step_{n}_threads", many * 1e6, "us", ".0f")
+    figure(f"openbf_adan56_step_{n}_threads", many * 1e6, "us", ".0f", scaled=n == 1)
     figure("openbf_adan56_threads_speedup", one / many, "x", ".2f", scaled=False)
     if max_threads() >= 2:
         one, two, fraction = threads_under_load(models / "adan56" / "adan56.yaml",

@@ -182,7 +182,8 @@ def export_ssp(out: Path, cohort, run, cfg, which: str, say) -> list[Path]:
                                            if fmu else rec.get("status"))
                 say(f"  no SSP for {sid}: it has no calibrated liver ({why})")
                 continue
-            values = values_from_setting(fmu["setting"], base)
+            values = values_from_setting(fmu["setting"], base,
+                                         source=f"{out}/subjects/{sid}.json")
         else:
             chain = rec.get("identifiable") or rec.get("paper")
             if not chain:

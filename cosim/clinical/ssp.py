@@ -41,6 +41,8 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from cosim.core.errors import InputError
+
 from .liver import fmu_path
 from .runner import atomic_write
 
@@ -145,13 +147,16 @@ def ssd_text(name: str, ssv_source: str, fmu_name: str, stop_time: float,
 '''
 
 
-def values_from_setting(setting: dict, set_params: dict) -> dict:
+def values_from_setting(setting: dict, set_params: dict, *, source: str | None = None) -> dict:
     """The parameter set of the archive from the setting the liver FMU was run with (the
     :data:`SETTING` keys, SI): the named liver set's compliance and masses (``set_params``),
-    the resistances, ``P_t,i(0) = P_t``, and the inputs' start values."""
+    the resistances, ``P_t,i(0) = P_t``, and the inputs' start values. A setting without every
+    key (a hand-edited or foreign record, ``source``) is an :class:`InputError`."""
     missing = [k for k in SETTING if k not in setting]
     if missing:
-        raise KeyError(", ".join(missing))
+        raise InputError(f"the liver's setting lacks {', '.join(missing)}", source=source,
+                         key="liver.fmu.setting", value=sorted(setting),
+                         allowed=f"a setting with the keys {', '.join(SETTING)}")
     values = dict(set_params)
     values.update({k: float(setting[k]) for k in ("R_ha", "R_pv", "R_l")})
     for i in (1, 2, 3):

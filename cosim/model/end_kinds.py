@@ -228,20 +228,22 @@ def _mean_area(cond, site, period):
     return None if a is None else Steady(p=float(site.law.pressure([a])[0]))
 
 
-def _impedance(site) -> float:
+def _characteristic_impedance(site) -> float:
     """The characteristic impedance ``rho c0 / A0`` [Pa s/m^3] of the end cell."""
     return site.rho * float(site.law.wave_speed(site.law.A0, site.rho)[0]) / float(site.law.A0[0])
 
 
 def _absorbing(cond, site, period):
-    return Steady(R=_impedance(site), P_ref=site.P0)
+    return Steady(R=_characteristic_impedance(site), P_ref=site.P0)
 
 
 def _reflecting(cond, site, period):
     rt = cond.R_t
     if rt >= 1.0:
         return Steady()                 # a closed end: no flow
-    return Steady(R=_impedance(site) * ((1 + rt) / (1 - rt)), P_ref=site.P0)
+    if rt <= -1.0:
+        return Steady(p=site.P0)        # an open end: the pressure held at P0
+    return Steady(R=_characteristic_impedance(site) * ((1 + rt) / (1 - rt)), P_ref=site.P0)
 
 
 def _resistance(cond, site, period):

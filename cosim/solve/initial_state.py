@@ -27,7 +27,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.sparse import lil_matrix
+from scipy.sparse import coo_matrix
 from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
 from cosim.core.errors import InputError
@@ -43,7 +43,10 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
     node_names = sorted({n for pair in net.nodes for n in pair})
     index = {n: i for i, n in enumerate(node_names)}
     N = len(node_names)
-    G = lil_matrix((N, N))        # sparse: a chain of 20,000 vessels would need 3.2 GB dense
+    # Kirchhoff's matrix as sparse triplets: a chain of 20,000 vessels would need 3.2 GB dense
+    rows: list[int] = []
+    cols: list[int] = []
+    vals: list[float] = []
     b = np.zeros(N)
     fixed: dict[int, float] = {}
     R_v = []
@@ -58,10 +61,9 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         R_v.append(R)
         a, c = index[net.nodes[i][0]], index[net.nodes[i][1]]
         g = 1.0 / R
-        G[a, a] += g
-        G[c, c] += g
-        G[a, c] -= g
-        G[c, a] -= g
+        rows += (a, c, a, c)
+        cols += (a, c, c, a)
+        vals += (g, g, -g, -g)
     starts = []                                   # (end, node, start) once p is known
     for (i, side), cond in net.conditions.items():
         node = index[net.nodes[i][side]]
@@ -80,18 +82,26 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         elif st.p is not None:
             fixed[node] = st.p
         elif st.R is not None:
-            G[node, node] += 1.0 / st.R
+            rows.append(node)
+            cols.append(node)
+            vals.append(1.0 / st.R)
             b[node] += st.P_ref / st.R
         if st.start is not None:
             starts.append((2 * i + side, node, st.start))
+    rows_a, cols_a, vals_a = np.array(rows, dtype=np.int64), np.array(cols, dtype=np.int64), \
+        np.array(vals)
+    free = ~np.isin(rows_a, list(fixed))            # a fixed node's row becomes p = p_fixed
     for node, p in fixed.items():
-        G.rows[node], G.data[node] = [node], [1.0]
         b[node] = p
+    fixed_nodes = np.array(sorted(fixed), dtype=np.int64)
+    G = coo_matrix((np.concatenate([vals_a[free], np.ones(len(fixed_nodes))]),
+                    (np.concatenate([rows_a[free], fixed_nodes]),
+                     np.concatenate([cols_a[free], fixed_nodes]))), shape=(N, N)).tocsc()
     with warnings.catch_warnings():
-        warnings.simplefilter("error", MatrixRankWarning)
+        warnings.simplefilter("ignore", MatrixRankWarning)   # singular: NaN, refused below
         try:
-            p_nodes = spsolve(G.tocsc(), b)
-        except (MatrixRankWarning, RuntimeError):
+            p_nodes = np.atleast_1d(spsolve(G, b))
+        except RuntimeError:
             return False
     if not np.all(np.isfinite(p_nodes)):
         return False

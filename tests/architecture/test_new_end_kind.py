@@ -4,6 +4,7 @@ here as a module of its own) is picked up by the scenario schema, the scenario's
 warm start and the docs table, and nothing else needs to know of it. (Its compiled solve, the third file, would be a branch
 in cosim/numerics/ends.py; the kernel is not run here.)"""
 
+import importlib
 import importlib.util
 import math
 import re
@@ -122,3 +123,28 @@ def test_the_schema_classes_and_conditions_are_the_records():
         if rec.condition is not None and not any(k.kind == "waveform" for k in rec.keys):
             names = set(inspect.signature(rec.condition).parameters)
             assert {k.name for k in rec.keys} <= names, rec.name
+
+
+def test_the_documented_block_pastes_into_end_kinds_without_clobbering_a_name():
+    """The docs say the record goes into cosim/model/end_kinds.py: run the block in that
+    module's namespace and check that it only adds names (an earlier version of the block
+    redefined the characteristic-impedance helper that two other rules use)."""
+    import ast
+    block = _documented_record()
+    defined = set()
+    for node in ast.parse(block).body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, ast.Assign):
+            defined |= {t.id for t in node.targets if isinstance(t, ast.Name)}
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            for alias in node.names:           # an import must bring the module's own object
+                name = alias.asname or alias.name
+                if name in vars(end_kinds):
+                    mod = importlib.import_module(node.module) if isinstance(
+                        node, ast.ImportFrom) else None
+                    assert mod is None or getattr(mod, alias.name) is vars(end_kinds)[name]
+    assert defined and not defined & set(vars(end_kinds)), defined & set(vars(end_kinds))
+    namespace = dict(vars(end_kinds))
+    exec(compile(block, "docs/architecture.md", "exec"), namespace)
+    assert namespace["IMPEDANCE"].name == "impedance"

@@ -249,3 +249,14 @@ def test_ssp_export_of_the_physiological_chain(tmp_path, capsys):
     Q_a_mean = (setting["P_a"] - setting["P_t"]) / setting["R_ha"]
     assert Q_a_mean == pytest.approx(rec["liver"]["fmu"]["Q_a"], rel=0.05)
     assert theirs[-1, 0] == pytest.approx(Q_a_mean, rel=0.01)
+
+
+def test_a_setting_without_every_key_is_one_message_naming_the_record():
+    from cosim.clinical.ssp import SETTING, values_from_setting
+    from cosim.core.errors import InputError
+    setting = {k: 1.0 for k in SETTING if k != "R_pv"}
+    with pytest.raises(InputError) as err:
+        values_from_setting(setting, {}, source="out/subjects/S1.json")
+    msg = str(err.value)
+    assert msg.startswith("out/subjects/S1.json: liver.fmu.setting: the liver's setting lacks R_pv")
+    assert "allowed: a setting with the keys" in msg

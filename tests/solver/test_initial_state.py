@@ -61,10 +61,33 @@ def test_the_warm_start_of_a_long_chain_is_a_sparse_solve():
     net = Network.from_nodes(vs, [(f"n{i}", f"n{i + 1}") for i in range(n)],
                              {"n0": Flow(Q0), f"n{n}": Resistance(1e9)})
     s = NetworkSolver(net, Blood(), order=1)
+    import tracemalloc
+    tracemalloc.start()
     assert apply_mean_flow_state(s)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 50e6, peak           # dense: 200 MB for the matrix alone
     np.testing.assert_allclose(s.Q, Q0, rtol=1e-9)
     R_v = float(np.sum(s.blood.rho * s.kf[0] / vs[0].law.A0**2) * vs[0].dx)   # one vessel
     P_in = s.sample(s.probe_plan(np.array([0]), np.array([0.0])))[3, 0]
     P_out = s.sample(s.probe_plan(np.array([n - 1]), np.array([0.01])))[3, 0]
     assert P_in == pytest.approx(Q0 * (1e9 + n * R_v), rel=1e-3)
     assert Q0 * 1e9 < P_out < Q0 * (1e9 + R_v)          # within the last vessel
+
+
+def test_an_open_reflection_end_warm_starts_as_a_held_pressure():
+    """openBF's reflection outlet with R_t = -1 (an open end) holds its pressure at P0 in the
+    steady state; R_t = 1 (closed) carries no flow."""
+    from cosim.model.boundary_conditions import Reflection
+    for rt in (-1.0, 1.0):
+        v = Vessel.artery("v", 0.1, 5e-3, 1.5e-5, 4e7)
+        net = Network.from_nodes([v], [("in", "out")], {"in": Flow(2e-6), "out": Reflection(rt)})
+        s = NetworkSolver(net, Blood(), order=1)
+        ok = apply_mean_flow_state(s)
+        if rt < 0:
+            assert ok
+            np.testing.assert_allclose(s.Q, 2e-6, rtol=1e-9)
+            P_out = s.sample(s.probe_plan(np.array([0]), np.array([0.1])))[3, 0]
+            assert abs(P_out - float(v.law.P0[-1])) < 2e-6 * 1e8
+        else:
+            assert not ok          # a flow into a closed vessel has no steady state

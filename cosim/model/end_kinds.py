@@ -101,6 +101,10 @@ class Steady:
     start: Optional[Callable] = None
 
 
+#: the value checks a key may ask for (:class:`KeyedEnd`)
+CHECKS = ("finite", "positive", "nonnegative")
+
+
 @dataclass(frozen=True)
 class EndKind:
     """One kind of vessel-end condition (module docstring).
@@ -124,10 +128,32 @@ class EndKind:
     scenario: bool = True
     joined: bool = False
 
+    def __post_init__(self):
+        """A record without a condition class (and not joined to a component) is made by
+        :class:`KeyedEnd`: every key must be a
+        required or numeric-default quantity with its own slot of the 4-slot parameter row and a
+        known check (a slip here would otherwise surface as a wrong parameter row)."""
+        if self.condition is not None or self.joined:   # joined: the scenario builds its port
+            return
+        slots = []
+        for k in self.keys:
+            if k.kind != "quantity" or k.check not in CHECKS or not (
+                    isinstance(k.slot, int) and 0 <= k.slot < 4) or not (
+                    k.required or isinstance(k.default, (int, float))):
+                raise TypeError(f"end kind {self.name!r}: key {k.name!r} needs kind 'quantity', "
+                                f"a slot in 0..3, a check in {CHECKS} and a numeric default "
+                                f"(or none) without a condition class")
+            slots.append(k.slot)
+        if len(set(slots)) != len(slots):
+            raise TypeError(f"end kind {self.name!r}: two keys share a slot ({slots})")
+
     def make(self, *args, **values):
-        """The condition: ``condition(*args, **values)``, or a :class:`KeyedEnd` of ``values``."""
+        """The condition: ``condition(*args, **values)``, or a :class:`KeyedEnd` of ``values``
+        (keywords only)."""
         if self.condition is not None:
             return self.condition(*args, **values)
+        if args:
+            raise TypeError(f"end kind {self.name!r} takes its keys by name")
         return KeyedEnd(self, **values)
 
     def keys_text(self) -> str:

@@ -148,3 +148,60 @@ def test_the_documented_block_pastes_into_end_kinds_without_clobbering_a_name():
     namespace = dict(vars(end_kinds))
     exec(compile(block, "docs/architecture.md", "exec"), namespace)
     assert namespace["IMPEDANCE"].name == "impedance"
+
+
+@pytest.mark.parametrize("key", [
+    end_kinds.Key("Z", unit="Pa*s/m^3", slot=7),                     # no such slot
+    end_kinds.Key("Z", unit="Pa*s/m^3", slot=codes.PAR_R, check="postive"),   # a slip
+    end_kinds.Key("Z", unit="Pa*s/m^3", slot=codes.PAR_R, default=None),
+    end_kinds.Key("q", kind="waveform", unit="m^3/s", slot=codes.PAR_R),
+])
+def test_a_record_that_keyed_end_cannot_make_is_refused_when_defined(key):
+    with pytest.raises(TypeError, match="end kind 'bad'"):
+        end_kinds.EndKind("bad", (99,), (key,), None, lambda c, s, p: None, "")
+
+
+def test_two_keys_in_one_slot_are_refused():
+    keys = (end_kinds.Key("a", slot=0), end_kinds.Key("b", slot=0))
+    with pytest.raises(TypeError, match="share a slot"):
+        end_kinds.EndKind("bad", (99,), keys, None, lambda c, s, p: None, "")
+
+
+_LOAD_WITH_THE_RECORD = r'''
+import sys
+from pathlib import Path
+from cosim.model import end_kinds
+namespace = {}
+exec(compile(Path(sys.argv[1]).read_text(), "record", "exec"), namespace)
+end_kinds.RECORDS.append(namespace["IMPEDANCE"])     # before cosim.io makes its schema
+from cosim.core.errors import InputError
+from cosim.io import loader
+scen = loader.load(sys.argv[2])
+cond = scen.network.conditions[(0, 1)]
+print("kind", cond.kind, "Z", cond.Z)
+try:
+    loader.load(sys.argv[3])
+except InputError as err:
+    print("refused:", err)
+'''
+
+
+def test_a_record_known_before_the_io_layer_loads_is_read_from_scenario_files(tmp_path):
+    """The path ``cosim run`` takes: a record in RECORDS when cosim.io is first imported is
+    a scenario ``type`` (schema, builder, bad-input message), with nothing else changed."""
+    import subprocess
+    import sys
+
+    import yaml
+    record = tmp_path / "record.py"
+    record.write_text(_documented_record())
+    good, bad = tmp_path / "good.yaml", tmp_path / "bad.yaml"
+    good.write_text(yaml.safe_dump(_scenario({"type": "impedance", "Z": "1 mmHg*s/ml"})))
+    bad.write_text(yaml.safe_dump(_scenario({"type": "impedance", "Z": "-1 mmHg*s/ml"})))
+    proc = subprocess.run([sys.executable, "-c", _LOAD_WITH_THE_RECORD, str(record), str(good),
+                           str(bad)], capture_output=True, text=True, cwd=REPO, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = proc.stdout.splitlines()
+    kind, z = lines[0].split()[1::2]
+    assert kind == "13" and float(z) == pytest.approx(MMHG * 1e6, rel=1e-12), lines
+    assert lines[1].startswith(f"refused: {bad}") and "Z" in lines[1] and "> 0" in lines[1], lines

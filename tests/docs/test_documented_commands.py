@@ -252,7 +252,8 @@ ENTRIES = (
           instead=(Instead("--scheduler tcp://host:8786",
                            "needs a running Dask cluster; tests/clinical/test_dask.py runs the "
                            "subjects on a local one", check_scheduler_option),),
-          check=calibrated("out/cal/parameters.csv", "out/cal/report.md", "out/cal/ssp/SYN01.ssp")),
+          check=calibrated("out/cal/physiological.csv", "out/cal/report.md",
+                           "out/cal/ssp/SYN01.ssp")),
     Entry("README.md", ".venv/bin/cosim run SCENARIO.yaml --out DIR    # any scenario",
           prepare=tiny_scenario(),
           edits=((r"\bDIR\b", "out/use"), (r"\bA\.yaml", RCR_LIVER[0]),
@@ -276,6 +277,8 @@ ENTRIES = (
     Entry("docs/clinical.md", "calibrate data/cohort/synthetic_cohort.csv --out out/paper --chain paper",
           edits=((r"--out out/paper", "--out out/paper --subjects SYN01 --twin 0"),),
           check=calibrated("out/paper/parameters.csv", "out/paper/validation.csv")),
+    Entry("docs/architecture.md", "IMPEDANCE = EndKind("),   # also run, and checked, by
+    #                                 tests/architecture/test_new_end_kind.py
     Entry("docs/components.md", "outlet = Port(liver, flow=\"Q_a\", pressure=\"P_a\")"),
     Entry("docs/organ-models.md", "simulate_fmu(\"fmus/fmi3/Cosim_Organs_Liver.fmu\""),
     Entry("docs/organ-models.md", "with FMUInstance(\"fmus/fmi2/Cosim_Organs_Liver.fmu\""),

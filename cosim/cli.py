@@ -327,7 +327,8 @@ def cmd_compare(args) -> int:
     from cosim.app.compare import compare
     written = compare([Path(p) for p in args.scenarios], args.show, args.out,
                       progress=None if args.quiet else
-                      (lambda m: print(m, file=sys.stderr, flush=True)), force=args.force)
+                      (lambda m: print(m, file=sys.stderr, flush=True)), force=args.force,
+                      versus=args.versus, measured=args.measured)
     if not args.quiet:
         print(f"wrote {len(written)} files to {args.out}/", file=sys.stderr)
     return 0
@@ -458,6 +459,12 @@ def main(argv=None, *, fast_exit: bool = False) -> int:
                    help="write into a folder that holds files cosim did not write (kept)")
     p.add_argument("--show", nargs="+", required=True,
                    help="quantities: <vessel>@x<0-4>:P|Q|A|u or <component>.<variable>")
+    p.add_argument("--versus", default=None, metavar="LABEL=V1,V2,...",
+                   help="one value per scenario: also draw each mean against it "
+                        "(comparison_versus.png)")
+    p.add_argument("--measured", default=None, metavar="CSV",
+                   help="measured relative changes to draw with --versus (columns quantity, "
+                        "x, change_percent, sd_percent, label)")
     p.add_argument("--quiet", action="store_true", help="no progress on the terminal")
     p.set_defaults(func=cmd_compare)
     p = sub.add_parser("build-fmus", help="build the organ-model FMUs from modelica/")

@@ -5,7 +5,10 @@ Quantities are named ``<vessel>@x<k>:<P|Q|A|u>`` (the standard probes, ``x0`` ..
 the vessel) or ``<component>.<variable>`` (a component's input or output). Each scenario runs
 to its own stopping rule (typically its periodic state). Files written into ``--out``:
 ``comparison.csv`` (SI units), ``comparison.md`` (mmHg and ml/s, with the change against the
-first scenario) and ``comparison.png``, under the output-folder rules of ``cosim run``
+first scenario) and ``comparison.png``, and with ``versus`` (a value per scenario, e.g. the resected percentage)
+``comparison_versus.png``: each quantity's last-cycle mean against that value, with
+``measured`` relative changes (a CSV, :func:`read_measured`) drawn on the first scenario's
+mean; all under the output-folder rules of ``cosim run``
 (:class:`cosim.io.output_folder.OutputFolder`: the folder is checked before the first scenario
 runs, only cosim's own files are replaced, each file appears complete, listed in
 ``.cosim-run.json``).
@@ -70,6 +73,8 @@ def _unit(name: str) -> tuple[float, str]:
     q = name.rsplit(":", 1)[1] if ":" in name else name.rsplit(".", 1)[1]
     if q.startswith("P"):
         return 1 / MMHG, "mmHg"
+    if q.startswith("q"):              # per mass of tissue, m3/s/kg
+        return 6e4, "ml/min/g"
     if q.startswith("Q"):
         return 1e6, "ml/s"
     if q == "A":
@@ -80,13 +85,65 @@ def _unit(name: str) -> tuple[float, str]:
 
 
 FILES = ("comparison.csv", "comparison.md", "comparison.png")
+VERSUS_FILE = "comparison_versus.png"
+MEASURED_COLUMNS = ("quantity", "x", "change_percent", "sd_percent", "label")
+
+
+def parse_versus(text: str, n_scenarios: int) -> tuple[str, list[float]]:
+    """``"LABEL=V1,V2,..."`` (one value per scenario) -> (label, values)."""
+    label, sep, values = text.rpartition("=")
+    try:
+        numbers = [float(v) for v in values.split(",")]
+    except ValueError:
+        numbers = []
+    if not sep or not label.strip() or len(numbers) != n_scenarios:
+        raise InputError("needs a label and one number per scenario", key="--versus",
+                         value=text, allowed=f"LABEL=V1,...,V{n_scenarios}, e.g. "
+                         f"'resection [%]=0,30,...' ({n_scenarios} values)")
+    return label.strip(), numbers
+
+
+def read_measured(path: Path, show: list[str]) -> list[dict]:
+    """Measured relative changes to draw: a CSV with the columns ``quantity`` (a ``--show``
+    name), ``x`` (on the ``--versus`` axis), ``change_percent`` (100 (after - before) /
+    before), ``sd_percent`` (may be empty) and ``label`` (the study); rows of quantities not
+    shown are skipped."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as err:
+        raise InputError(f"cannot read the measured data: {err.strerror or err}",
+                         source=str(path), key="--measured", value=str(path),
+                         allowed="a readable CSV file") from None
+    missing = [c for c in MEASURED_COLUMNS if not rows or c not in rows[0]]
+    if missing:
+        raise InputError(f"the measured data lacks the columns {', '.join(missing)}",
+                         source=str(path), key="--measured", value=str(path),
+                         allowed="a CSV with the columns " + ", ".join(MEASURED_COLUMNS))
+    out = []
+    for k, row in enumerate(rows, start=2):
+        if row["quantity"] not in show:
+            continue
+        try:
+            out.append({"quantity": row["quantity"], "x": float(row["x"]),
+                        "change": float(row["change_percent"]),
+                        "sd": float(row["sd_percent"]) if row["sd_percent"].strip() else 0.0,
+                        "label": row["label"]})
+        except ValueError:
+            raise InputError(f"line {k}: x, change_percent and sd_percent must be numbers",
+                             source=str(path), key="--measured",
+                             value=f"{row['x']}, {row['change_percent']}, {row['sd_percent']}",
+                             allowed="numbers (sd_percent may be empty)") from None
+    return out
 
 
 def compare(paths: list[Path], show: list[str], out, progress=None, *,
-            force: bool = False) -> list[Path]:
+            force: bool = False, versus: str | None = None,
+            measured: Path | None = None) -> list[Path]:
     """Run each scenario, then write the table and the figure into the output folder ``out``
-    (a path, checked before the first run; ``force`` as for ``cosim run``); returns the files
-    written."""
+    (a path, checked before the first run; ``force`` as for ``cosim run``); with ``versus``
+    (``"LABEL=V1,V2,..."``) also the means against those values, with the ``measured``
+    relative changes; returns the files written."""
     import os
 
     from cosim.io import loader
@@ -102,7 +159,13 @@ def compare(paths: list[Path], show: list[str], out, progress=None, *,
                 Path(os.path.realpath(Path(path).parent)):
             raise InputError("the output folder is a scenario's own folder", source=str(out),
                              key="--out", allowed="another folder, e.g. out/comparison")
-    folder = OutputFolder.prepare(out, scenario=Path(paths[0]), force=force, names=set(FILES))
+    if measured is not None and versus is None:
+        raise InputError("the measured data are drawn against --versus", key="--measured",
+                         value=str(measured), allowed="--measured together with --versus")
+    axis = parse_versus(versus, len(paths)) if versus is not None else None
+    points = read_measured(Path(measured), show) if measured is not None else []
+    names = FILES + ((VERSUS_FILE,) if axis else ())
+    folder = OutputFolder.prepare(out, scenario=Path(paths[0]), force=force, names=set(names))
     scenarios = [loader.load(path) for path in paths]
     for scen in scenarios:               # names a scenario knows before it runs
         _check_before_run(scen, show)
@@ -126,7 +189,7 @@ def compare(paths: list[Path], show: list[str], out, progress=None, *,
                          "stop": res.stop.reason})
             curves[name].append((t - t[0], v))
         flagged += [f"{Path(path).stem}: {line}" for line in _flags(res, sl)]
-    files = {name: folder.temporary(name) for name in FILES}
+    files = {name: folder.temporary(name) for name in names}
     try:
         with open(files["comparison.csv"], "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -134,6 +197,8 @@ def compare(paths: list[Path], show: list[str], out, progress=None, *,
             w.writerows(rows)
         files["comparison.md"].write_text(_markdown(rows, labels, show, flagged))
         _figure(curves, labels, files["comparison.png"])
+        if axis:
+            _versus_figure(rows, show, axis, points, files[VERSUS_FILE])
         return folder.commit(files)
     except OSError as err:
         raise InputError(f"cannot write the comparison: {err.strerror or err}",
@@ -202,6 +267,42 @@ def _figure(curves, labels, path: Path):
         ax.set(title=name, xlabel="time in last cycle [s]", ylabel=f"[{unit}]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.savefig(path, dpi=100, format="png")
+
+
+def _versus_figure(rows, show, axis, points, path: Path):
+    """Each quantity's mean against the ``--versus`` values; a measured relative change c is
+    drawn at ``base (1 + c/100)``, ``base`` the first scenario's mean (so studies of other
+    species and baselines compare by their relative change)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    label, xs = axis
+    n = len(show)
+    cols = min(n, 4)
+    nrows = (n + cols - 1) // cols
+    fig = Figure(figsize=(4.2 * cols, 3.4 * nrows), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, cols, squeeze=False)
+    markers = "osD^v<>pPX*h"
+    studies = sorted({p["label"] for p in points})
+    for ax, name in zip(axes.flat, show):
+        scale, unit = _unit(name)
+        means = [r["mean"] * scale for r in rows if r["quantity"] == name]
+        order = np.argsort(xs)
+        ax.plot(np.asarray(xs)[order], np.asarray(means)[order], "k-", lw=1.5, label="cosim")
+        ax.plot(np.asarray(xs)[order], np.asarray(means)[order], "k.", ms=6)
+        for p in points:
+            if p["quantity"] != name:
+                continue
+            k = studies.index(p["label"])
+            y, dy = means[0] * (1 + p["change"] / 100), abs(means[0]) * p["sd"] / 100
+            ax.errorbar(p["x"], y, yerr=dy or None, fmt=markers[k % len(markers)],
+                        color=f"C{k % 10}", ms=6, capsize=3, label=p["label"])
+        ax.set(title=name, xlabel=label, ylabel=f"[{unit}]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     fig.savefig(path, dpi=100, format="png")

@@ -182,6 +182,8 @@ def main(quick: bool = False) -> int:
     print(f"openbf_adan56_local_time_stepping_power_of_two_gain: {power2:.2f} x")
     from benchmarks.coupling import main as coupling
     coupling(quick)
+    from benchmarks.closed_loop import main as closed_loop
+    closed_loop(quick)
     from benchmarks.startup import main as startup
     startup(quick)
     if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)

@@ -27,11 +27,13 @@ inferior vena cava below the hepatic veins 20 cm, 20 mm, above them 4 cm, 22 mm.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from write_open_loop import DX, vessel_line
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parents[1]))        # this repository's cosim (the 0-D loop)
 
 #: Young's modulus of the arteries relative to ADAN56's uniform 225 kPa. With 225 kPa and
 #: openBF's wall thickness the aortic wave speed is about 3.6 m/s, below the 5-7 m/s of healthy
@@ -74,11 +76,26 @@ def vein_line(name, a, b, length, r, K, p0) -> str:
             " P0: %g mmHg, dx: %.5g m}" % (name, a, b, length, r, K, p0, length / n))
 
 
+def beds_parameters() -> dict:
+    """SystemicBeds' regional parameters from the lumped ADAN56 terminals of tree.json."""
+    tree = json.loads((HERE / "tree.json").read_text())
+    out = {}
+    for v in tree["vessels"]:
+        t = v["terminal"]
+        if t and v["name"] in BEDS:
+            k = BEDS[v["name"]]
+            out.update({f"R_p_{k}": t["R_p"], f"R_d_{k}": t["R_total"] - t["R_p"],
+                        f"C_{k}": t["C"]})
+    return out
+
+
 def write(out: Path, liver: dict | None = None,
           title: str = "closed-loop circulation with a splanchnic-fed liver",
-          max_cycles: int = 40) -> None:
+          max_cycles: int = 40, start: dict | None = None) -> None:
     """The loop as a scenario file ``out`` (paths relative to the repository's scenarios/);
-    ``liver``: parameters of the liver beyond its periodic start."""
+    ``liver``: parameters of the liver beyond its start values; ``start``: the components'
+    start values (default PERIODIC_START, the intact loop's periodic state)."""
+    start = start or PERIODIC_START
     tree = json.loads((HERE / "tree.json").read_text())
     lines = ["# Written by scenarios/closed_loop/write_closed_loop.py (its docstring describes the",
              "# loop and its sources).",
@@ -89,7 +106,6 @@ def write(out: Path, liver: dict | None = None,
     lines.append("nodes:")
     lines.append("  n1: {type: component, component: heart, flow: Q_ao, pressure: P_ao, "
                  "flow_direction: out, volume: V_port_ao}")
-    beds_parameters = {}
     for v in tree["vessels"]:
         t = v["terminal"]
         if not t:
@@ -99,8 +115,6 @@ def write(out: Path, liver: dict | None = None,
             k = BEDS[v["name"]]
             lines.append(f"  {node}: {{type: component, component: beds, flow: Q_{k}, "
                          f"pressure: P_{k}}}   # {v['name']}")
-            beds_parameters.update({f"R_p_{k}": t["R_p"], f"R_d_{k}": t["R_total"] - t["R_p"],
-                                    f"C_{k}": t["C"]})
         elif v["name"] == "superior_mesenteric":
             lines.append(f"  {node}: {{type: component, component: splanchnic, flow: Q_sma, "
                          "pressure: P_sma}")
@@ -124,11 +138,11 @@ def write(out: Path, liver: dict | None = None,
         "volume: V_port_vc}",
         "components:",
     ]
-    liver = {**PERIODIC_START["liver"], **(liver or {})}
+    liver = {**start["liver"], **(liver or {})}
     for name, fmu, parameters in (
-            ("heart", "Cosim.Organs.Heart", PERIODIC_START["heart"]),
-            ("beds", "Cosim.Organs.SystemicBeds", {**beds_parameters, **PERIODIC_START["beds"]}),
-            ("splanchnic", "Cosim.Organs.Splanchnic", PERIODIC_START["splanchnic"]),
+            ("heart", "Cosim.Organs.Heart", start["heart"]),
+            ("beds", "Cosim.Organs.SystemicBeds", {**beds_parameters(), **start["beds"]}),
+            ("splanchnic", "Cosim.Organs.Splanchnic", start["splanchnic"]),
             ("liver", "Cosim.Organs.LiverPortalFlow", liver)):
         lines += [f"  {name}:", f"    fmu: {fmu}", "    parameters:"]
         lines += [f"      {k}: {val:.6g}" for k, val in parameters.items()]
@@ -161,21 +175,157 @@ def resected_liver(percent: float) -> dict:
             **{k: r * scale for k, r in LIVER_RESISTANCES.items()}}
 
 
-def write_resections() -> None:
-    """``scenarios/hepatectomy/closed_loop_resected_<percent>.yaml`` for every RESECTIONS."""
+#: cycles of the 0-D loop (cosim/lumped/closed_loop.py) to its periodic state: its slowest mode
+#: (the splanchnic veins through the remnant) has a time constant of up to about 40 s at 90 %
+ZERO_D_CYCLES = 300
+
+
+def _zero_d_loop(percent: float):
+    from cosim.lumped import closed_loop as zero_d
+
+    loop = zero_d.standard_loop()
+    if percent:
+        loop.parameters["liver"].update(resected_liver(percent))
+    return loop
+
+
+def _zero_d_start(percent: float) -> dict:
+    """The ``<state>_0`` parameters of the 0-D loop's periodic state (at the onset of
+    ventricular contraction) after resecting ``percent`` of the liver."""
+    from cosim.lumped import closed_loop as zero_d
+
+    loop = _zero_d_loop(percent)
+    z = zero_d.periodic_state(loop, cycles=ZERO_D_CYCLES)
+    return zero_d.initial_parameters(zero_d.Assembled(loop), z)
+
+
+def _component_volumes(liver: dict, start: dict) -> dict:
+    """V_total [m3] of each component of this loop at the start values ``start`` (the models
+    evaluated at their start state), with the liver parameters ``liver`` and the beds'
+    regional parameters of tree.json."""
+    from cosim.lumped import closed_loop as zero_d
+
+    loop = zero_d.standard_loop()
+    for c, values in start.items():
+        loop.parameters[c].update(values)
+    loop.parameters["beds"].update(beds_parameters())
+    loop.parameters["liver"].update(liver)
+    asm = zero_d.Assembled(loop)
+    names = [f"{c}.V_total" for c in start]
+    values = asm.function(names)(asm.initial_state())
+    return {c: float(values[i]) for i, c in enumerate(start)}
+
+
+def resected_start(percent: float, intact_0d: dict | None = None) -> dict:
+    """The start values of the loop after resecting ``percent`` of the liver: the intact
+    1-D loop's periodic start (PERIODIC_START) moved by the change of the 0-D loop's periodic
+    state from intact to resected (``cosim/lumped/closed_loop.py``, the same models joined by
+    0-D stand-ins of the vessels). The systemic venous pool (``beds.P_sv_0``) then takes the
+    difference of the components' blood volume to PERIODIC_START with the resected liver, so
+    the resected loop holds the blood of the intact one less that of the removed tissue, as
+    with the intact start (the 0-D stand-ins' own volume change is not in the 1-D vessels,
+    which start at rest)."""
+    intact_0d = intact_0d or _zero_d_start(0)
+    resected_0d = _zero_d_start(percent)
+    start = {c: {k: v + resected_0d[c][k] - intact_0d[c][k] for k, v in values.items()}
+             for c, values in PERIODIC_START.items()}
+    liver = resected_liver(percent)
+    return _with_volume(start, liver, sum(_component_volumes(liver, PERIODIC_START).values()))
+
+
+#: the 1-D run that refines a resection's start (:func:`refined_start`): its length and the
+#: cycle from which on its cycle starts are fitted
+REFINE_CYCLES, REFINE_FROM = 20, 8
+
+
+def refined_start(percent: float, start: dict) -> dict:
+    """``start`` moved so that the 1-D loop starts on its own periodic state: the loop (1-D
+    vessels from rest, components from ``start``) runs REFINE_CYCLES cycles; after the first
+    few the fast modes (heart, arteries: time constants near a second) are gone and what is
+    left is the slow mode of the splanchnic veins draining through the remnant (time constant
+    15-40 s), a geometric sequence from cycle start to cycle start, x_n = x* + c rho^n. Its
+    ratio rho is fitted (least squares, d_n = rho d_(n-1) for the increments d_n of the gut's
+    venous pressure, the mode's largest part, from cycle REFINE_FROM on); every state's limit
+    is x* = x_N + d_N rho / (1 - rho) and its mode amplitude c = (x_N - x*) rho^-N. The new
+    start is ``start - c`` (one Newton step, the amplitude being ``start`` - x* plus what the
+    vessels' filling from rest adds, the same in every run): from there the slow mode is not
+    excited. The components' blood volume is then set back to that of ``start`` through the
+    systemic venous pool, so that the scenario holds the blood of the run."""
+    import tempfile
+
+    import numpy as np
+
+    from cosim.io import loader
+    from cosim.solve.observers import StopAfterCycles
+    from cosim.solve.run_loop import run
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "refine.yaml"
+        write(path, resected_liver(percent), start=start)
+        scen = loader.load(path)
+        res = run(scen.solver(), probes=scen.probes(),
+                  stop=StopAfterCycles(scen.period, REFINE_CYCLES),
+                  sample_interval=scen.sample_interval, period=scen.period)
+    comp = res.components
+    at = [int(np.argmin(np.abs(comp.t - n * scen.period)))
+          for n in range(REFINE_FROM, REFINE_CYCLES + 1)]
+
+    def states(k):
+        return {c: {key: float(comp.values(f"{c}.{key[:-2]}")[k]) for key in values}
+                for c, values in start.items()}
+
+    gut = comp.values("splanchnic.P_v_gut")[at]
+    d = np.diff(gut)
+    rho = float(np.dot(d[1:], d[:-1]) / np.dot(d[:-1], d[:-1])) if np.any(d[:-1]) else 0.0
+    if not 0.0 < rho < 0.995:
+        rho = 0.0                   # no geometric decay seen: keep the last state
+    last, before = states(at[-1]), states(at[-2])
+    limit = {c: {k: v + (v - before[c][k]) * rho / (1.0 - rho) for k, v in values.items()}
+             for c, values in last.items()}
+    back = rho ** -REFINE_CYCLES if rho else 0.0
+    refined = {c: {k: v - (last[c][k] - limit[c][k]) * back for k, v in values.items()}
+               for c, values in start.items()} if rho else last
+    print(f"{percent} %: P_v_gut at cycles {REFINE_FROM}-{REFINE_CYCLES}: "
+          f"{' '.join(f'{g:.1f}' for g in gut)} Pa; slow mode x{rho:.4f} per cycle; "
+          f"limit {limit['splanchnic']['P_v_gut_0']:.1f} Pa; start "
+          f"{start['splanchnic']['P_v_gut_0']:.1f} -> {refined['splanchnic']['P_v_gut_0']:.1f} Pa",
+          flush=True)
+    liver = resected_liver(percent)
+    return _with_volume(refined, liver, sum(_component_volumes(liver, start).values()))
+
+
+def _with_volume(start: dict, liver: dict, target: float) -> dict:
+    """``start`` with the systemic venous pool (``beds.P_sv_0``) holding the difference of the
+    components' blood volume to ``target`` [m3] (V_total is linear in P_sv)."""
+    beds = dict(start["beds"])
+    v_0 = sum(_component_volumes(liver, start).values())
+    shifted = {**start, "beds": {**beds, "P_sv_0": beds["P_sv_0"] + 1000.0}}
+    c_sv = (sum(_component_volumes(liver, shifted).values()) - v_0) / 1000.0
+    return {**start, "beds": {**beds, "P_sv_0": beds["P_sv_0"] + (target - v_0) / c_sv}}
+
+
+def write_resections(percents=RESECTIONS, refine: bool = True) -> None:
+    """``scenarios/hepatectomy/closed_loop_resected_<percent>.yaml`` for every ``percents``,
+    each started near its own periodic state: the 0-D loop's (:func:`resected_start`), then,
+    if ``refine``, the 1-D loop's (:func:`refined_start`)."""
     folder = HERE.parent / "hepatectomy"
-    for percent in RESECTIONS:
-        # they start from the intact loop's periodic state: the splanchnic veins then fill
-        # through the remnant's larger resistance (time constant 15-20 s at 75 %)
+    intact_0d = _zero_d_start(0)
+    for percent in percents:
+        start = resected_start(percent, intact_0d)
+        if refine:
+            start = refined_start(percent, start)
         write(folder / f"closed_loop_resected_{percent}.yaml", resected_liver(percent),
               title=f"closed-loop circulation, {percent} % of the liver resected",
-              max_cycles=150)
+              max_cycles=60, start=start)
 
 
-def main() -> None:
-    write(HERE / "closed_loop.yaml")
-    write_resections()
+def main(argv: list[str]) -> None:
+    """No arguments: the intact loop and every resection; else the resections named
+    (percentages), e.g. ``write_closed_loop.py 75 90``."""
+    if not argv:
+        write(HERE / "closed_loop.yaml")
+    write_resections([int(a) for a in argv] or RESECTIONS)
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

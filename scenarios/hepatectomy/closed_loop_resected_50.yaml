@@ -71,12 +71,12 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.9403e-05
-      V_lv_0: 0.000124129
-      V_ra_0: 1.9841e-05
-      V_rv_0: 0.00011474
-      P_pa_0: 1582.2
-      P_pu_0: 1228.5
+      V_la_0: 3.65258e-05
+      V_lv_0: 0.000115454
+      V_ra_0: 1.82169e-05
+      V_rv_0: 0.000105331
+      P_pa_0: 1457.56
+      P_pu_0: 1131.93
   beds:
     fmu: Cosim.Organs.SystemicBeds
     parameters:
@@ -104,28 +104,28 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7941.5
-      P_C_car_r_0: 7945.1
-      P_C_bra_l_0: 7747.3
-      P_C_bra_r_0: 7754.7
-      P_C_ren_l_0: 7908.8
-      P_C_ren_r_0: 7924.1
-      P_C_ili_l_0: 7938.8
-      P_C_ili_r_0: 7938.5
-      P_sv_0: 846.96
+      P_C_car_l_0: 7508.52
+      P_C_car_r_0: 7512.14
+      P_C_bra_l_0: 7317.64
+      P_C_bra_r_0: 7325.06
+      P_C_ren_l_0: 7475.45
+      P_C_ren_r_0: 7490.88
+      P_C_ili_l_0: 7505.23
+      P_C_ili_r_0: 7504.93
+      P_sv_0: 766.889
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8929.8
-      P_v_gut_0: 1278.03
-      P_a_spl_0: 8890
-      P_v_spl_0: 1274.12
+      P_a_gut_0: 8542.02
+      P_v_gut_0: 1580.82
+      P_a_spl_0: 8503.29
+      P_v_spl_0: 1581.94
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 632.66
-      P_t_2_0: 632.66
-      P_t_3_0: 632.66
+      P_t_1_0: 638.004
+      P_t_2_0: 638.004
+      P_t_3_0: 638.004
       M: 0.75
       M_1: 0.45
       M_2: 0.225
@@ -136,5 +136,5 @@ components:
 numerics: {order: 2, limiter: mc}
 run:
   period: 0.8 s             # the heart's T_cycle
-  periodic: {tolerance: 1e-3, max_cycles: 150}
+  periodic: {tolerance: 1e-3, max_cycles: 60}
   sample_interval: 1 ms

@@ -71,12 +71,12 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.9403e-05
-      V_lv_0: 0.000124129
-      V_ra_0: 1.9841e-05
-      V_rv_0: 0.00011474
-      P_pa_0: 1582.2
-      P_pu_0: 1228.5
+      V_la_0: 3.36498e-05
+      V_lv_0: 0.000106779
+      V_ra_0: 1.66994e-05
+      V_rv_0: 9.67063e-05
+      P_pa_0: 1336.81
+      P_pu_0: 1035.81
   beds:
     fmu: Cosim.Organs.SystemicBeds
     parameters:
@@ -104,28 +104,28 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7941.5
-      P_C_car_r_0: 7945.1
-      P_C_bra_l_0: 7747.3
-      P_C_bra_r_0: 7754.7
-      P_C_ren_l_0: 7908.8
-      P_C_ren_r_0: 7924.1
-      P_C_ili_l_0: 7938.8
-      P_C_ili_r_0: 7938.5
-      P_sv_0: 846.96
+      P_C_car_l_0: 6872.01
+      P_C_car_r_0: 6875.65
+      P_C_bra_l_0: 6692.16
+      P_C_bra_r_0: 6699.62
+      P_C_ren_l_0: 6836.95
+      P_C_ren_r_0: 6852.54
+      P_C_ili_l_0: 6866.74
+      P_C_ili_r_0: 6866.44
+      P_sv_0: 681.451
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8929.8
-      P_v_gut_0: 1278.03
-      P_a_spl_0: 8890
-      P_v_spl_0: 1274.12
+      P_a_gut_0: 7951.63
+      P_v_gut_0: 1890.61
+      P_a_spl_0: 7914.18
+      P_v_spl_0: 1895.17
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 632.66
-      P_t_2_0: 632.66
-      P_t_3_0: 632.66
+      P_t_1_0: 647.809
+      P_t_2_0: 647.809
+      P_t_3_0: 647.809
       M: 0.45
       M_1: 0.27
       M_2: 0.135
@@ -136,5 +136,5 @@ components:
 numerics: {order: 2, limiter: mc}
 run:
   period: 0.8 s             # the heart's T_cycle
-  periodic: {tolerance: 1e-3, max_cycles: 150}
+  periodic: {tolerance: 1e-3, max_cycles: 60}
   sample_interval: 1 ms

@@ -71,12 +71,12 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.9403e-05
-      V_lv_0: 0.000124129
-      V_ra_0: 1.9841e-05
-      V_rv_0: 0.00011474
-      P_pa_0: 1582.2
-      P_pu_0: 1228.5
+      V_la_0: 3.24655e-05
+      V_lv_0: 0.00010321
+      V_ra_0: 1.60851e-05
+      V_rv_0: 9.32552e-05
+      P_pa_0: 1287.61
+      P_pu_0: 996.274
   beds:
     fmu: Cosim.Organs.SystemicBeds
     parameters:
@@ -104,28 +104,28 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7941.5
-      P_C_car_r_0: 7945.1
-      P_C_bra_l_0: 7747.3
-      P_C_bra_r_0: 7754.7
-      P_C_ren_l_0: 7908.8
-      P_C_ren_r_0: 7924.1
-      P_C_ili_l_0: 7938.8
-      P_C_ili_r_0: 7938.5
-      P_sv_0: 846.96
+      P_C_car_l_0: 6587.56
+      P_C_car_r_0: 6591.2
+      P_C_bra_l_0: 6413.12
+      P_C_bra_r_0: 6420.61
+      P_C_ren_l_0: 6551.54
+      P_C_ren_r_0: 6567.19
+      P_C_ili_l_0: 6581.32
+      P_C_ili_r_0: 6581.02
+      P_sv_0: 645.648
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8929.8
-      P_v_gut_0: 1278.03
-      P_a_spl_0: 8890
-      P_v_spl_0: 1274.12
+      P_a_gut_0: 7685.8
+      P_v_gut_0: 2019
+      P_a_spl_0: 7648.88
+      P_v_spl_0: 2024.33
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 632.66
-      P_t_2_0: 632.66
-      P_t_3_0: 632.66
+      P_t_1_0: 652.273
+      P_t_2_0: 652.273
+      P_t_3_0: 652.273
       M: 0.375
       M_1: 0.225
       M_2: 0.1125
@@ -136,5 +136,5 @@ components:
 numerics: {order: 2, limiter: mc}
 run:
   period: 0.8 s             # the heart's T_cycle
-  periodic: {tolerance: 1e-3, max_cycles: 150}
+  periodic: {tolerance: 1e-3, max_cycles: 60}
   sample_interval: 1 ms

@@ -293,13 +293,16 @@ def _versus_figure(rows, show, axis, points, path: Path):
         order = np.argsort(xs)
         ax.plot(np.asarray(xs)[order], np.asarray(means)[order], "k-", lw=1.5, label="cosim")
         ax.plot(np.asarray(xs)[order], np.asarray(means)[order], "k.", ms=6)
+        seen = set()
         for p in points:
             if p["quantity"] != name:
                 continue
             k = studies.index(p["label"])
             y, dy = means[0] * (1 + p["change"] / 100), abs(means[0]) * p["sd"] / 100
             ax.errorbar(p["x"], y, yerr=dy or None, fmt=markers[k % len(markers)],
-                        color=f"C{k % 10}", ms=6, capsize=3, label=p["label"])
+                        color=f"C{k % 10}", ms=6, capsize=3,
+                        label=None if p["label"] in seen else p["label"])
+            seen.add(p["label"])
         ax.set(title=name, xlabel=label, ylabel=f"[{unit}]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6)

@@ -236,6 +236,9 @@ def resected_start(percent: float, intact_0d: dict | None = None) -> dict:
 #: the 1-D run that refines a resection's start (:func:`refined_start`): its length and the
 #: cycle from which on its cycle starts are fitted
 REFINE_CYCLES, REFINE_FROM = 20, 8
+#: Newton steps of :func:`refined_start` per resection (default 1): at 90 % the slow mode
+#: (x0.97 per cycle) is left at 2e-3 of the portal pulse after 60 cycles by one step
+REFINE_STEPS = {90: 2}
 
 
 def refined_start(percent: float, start: dict) -> dict:
@@ -312,7 +315,7 @@ def write_resections(percents=RESECTIONS, refine: bool = True) -> None:
     intact_0d = _zero_d_start(0)
     for percent in percents:
         start = resected_start(percent, intact_0d)
-        if refine:
+        for _ in range(REFINE_STEPS.get(percent, 1) if refine else 0):
             start = refined_start(percent, start)
         write(folder / f"closed_loop_resected_{percent}.yaml", resected_liver(percent),
               title=f"closed-loop circulation, {percent} % of the liver resected",

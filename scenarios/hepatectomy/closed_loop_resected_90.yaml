@@ -71,12 +71,12 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 2.58505e-05
-      V_lv_0: 8.33536e-05
-      V_ra_0: 1.26326e-05
-      V_rv_0: 7.43678e-05
-      P_pa_0: 1015.98
-      P_pu_0: 775.7
+      V_la_0: 2.57801e-05
+      V_lv_0: 8.31428e-05
+      V_ra_0: 1.26012e-05
+      V_rv_0: 7.41896e-05
+      P_pa_0: 1013.15
+      P_pu_0: 773.356
   beds:
     fmu: Cosim.Organs.SystemicBeds
     parameters:
@@ -104,28 +104,28 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 4915.82
-      P_C_car_r_0: 4919.49
-      P_C_bra_l_0: 4775.1
-      P_C_bra_r_0: 4782.6
-      P_C_ren_l_0: 4874.14
-      P_C_ren_r_0: 4889.99
-      P_C_ili_l_0: 4903.59
-      P_C_ili_r_0: 4903.28
-      P_sv_0: 441.431
+      P_C_car_l_0: 4900.87
+      P_C_car_r_0: 4904.53
+      P_C_bra_l_0: 4760.46
+      P_C_bra_r_0: 4767.96
+      P_C_ren_l_0: 4859.29
+      P_C_ren_r_0: 4875.09
+      P_C_ili_l_0: 4888.66
+      P_C_ili_r_0: 4888.35
+      P_sv_0: 439.324
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 6115.33
-      P_v_gut_0: 2742.37
-      P_a_spl_0: 6081.38
-      P_v_spl_0: 2748.74
+      P_a_gut_0: 6099.77
+      P_v_gut_0: 2750.06
+      P_a_spl_0: 6065.66
+      P_v_spl_0: 2754.87
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 676.603
-      P_t_2_0: 676.603
-      P_t_3_0: 676.603
+      P_t_1_0: 676.439
+      P_t_2_0: 676.439
+      P_t_3_0: 676.439
       M: 0.15
       M_1: 0.09
       M_2: 0.045

@@ -71,3 +71,21 @@ def test_the_summary_reports_the_loop_s_blood_volume(loop):
     # keeps its blood to round-off, well within 1e-9 of it per cycle
     cycles = volume["over_s"] / summary["period_s"]
     assert abs(volume["relative_change"]) <= 1e-9 * cycles
+
+
+def test_the_ports_docs_components_shows_are_the_scenario_s():
+    """docs/components.md, "Assembling the closed loop": its node lines are closed_loop.yaml's,
+    and its table names every port of the scenario."""
+    doc = (REPO / "docs" / "components.md").read_text()
+    section = doc.split("## Assembling the closed loop", 1)[1]
+    block = section.split("```yaml\n", 1)[1].split("```", 1)[0]
+    scenario = SCENARIO.read_text().splitlines()
+    lines = [ln for ln in block.splitlines() if ln.strip()]
+    assert len(lines) == 5
+    for line in lines:
+        assert line in scenario, line
+    import yaml
+    nodes = yaml.safe_load(SCENARIO.read_text())["nodes"]
+    for node in nodes.values():
+        if node.get("type") == "component":
+            assert f"`{node['flow']}`" in section and f"`{node['pressure']}`" in section, node

@@ -1,0 +1,101 @@
+"""Partial hepatectomy in the closed loop (scenarios/hepatectomy/closed_loop_resected_*.yaml):
+the gut still delivers the portal flow, so the portal pressure and the flow per gram of
+remnant rise, as measured (data/hepatectomy/measurements.csv; the directions and magnitudes of
+the liver issue), and at 90 % the portal pressure more than doubles, to about the 20 mmHg at
+which post-hepatectomy liver failure becomes likely (``cosim compare`` flags a mean above).
+
+One ``cosim compare`` of the intact loop and the 80 % and 90 % resections, each to its periodic
+state (the resections start near it: scenarios/closed_loop/write_closed_loop.py); the 30-75 %
+resections are the same files with other masses (their figures: docs/hepatectomy.md). About
+40 cycles of the 25-vessel loop in all."""
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from cosim.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+INTACT = REPO / "scenarios" / "closed_loop" / "closed_loop.yaml"
+RESECTED = {p: REPO / "scenarios" / "hepatectomy" / f"closed_loop_resected_{p}.yaml"
+            for p in (80, 90)}
+SHOW = ["liver.P_pv", "liver.Q_pv", "liver.q_pv", "liver.Q_a", "heart.Q_ao"]
+MMHG = 133.322387415
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hepatectomy")
+    assert main(["compare", str(INTACT), *map(str, RESECTED.values()), "--show", *SHOW,
+                 "--out", str(out), "--quiet"]) == 0
+    with open(out / "comparison.csv") as f:
+        rows = list(csv.DictReader(f))
+    means = {(r["scenario"], r["quantity"]): float(r["mean"]) for r in rows}
+    stops = {r["scenario"]: r["stop"] for r in rows}
+    return means, stops, (out / "comparison.md").read_text()
+
+
+def _mean(means, percent, quantity):
+    name = INTACT.stem if percent == 0 else RESECTED[percent].stem
+    return means[(name, quantity)]
+
+
+@pytest.mark.slow
+def test_every_run_reached_its_periodic_state(compared):
+    _, stops, _ = compared
+    assert len(stops) == 3
+    for scenario, stop in stops.items():
+        assert stop.startswith("periodic state after"), (scenario, stop)
+
+
+@pytest.mark.slow
+def test_80_percent_resection_raises_portal_pressure_and_flow_per_gram(compared):
+    means, _, _ = compared
+    before = {q: _mean(means, 0, q) for q in SHOW}
+    after = {q: _mean(means, 80, q) for q in SHOW}
+    assert after["liver.P_pv"] >= 1.30 * before["liver.P_pv"]           # +>=30 %
+    assert after["liver.q_pv"] >= 2.5 * before["liver.q_pv"]            # per gram x>=2.5
+    assert 0.70 * before["liver.Q_pv"] <= after["liver.Q_pv"] <= 1.05 * before["liver.Q_pv"]
+    assert after["liver.Q_a"] < before["liver.Q_a"]                     # HA flow falls
+    # the remnant is 20 % of the mass: the per-gram flow is the total over the remnant
+    assert after["liver.q_pv"] == pytest.approx(after["liver.Q_pv"] / (0.2 * 1.5), rel=1e-6)
+
+
+@pytest.mark.slow
+def test_90_percent_resection_doubles_portal_pressure_and_compare_flags_it_above_20(compared):
+    """Measured at 90 % in pigs: +104 +/- 58 % (Bucur et al. 2017). The 1-D loop gives about
+    19.7 mmHg (+160 %), the 0-D loop 20.7: on the 20 mmHg threshold of post-hepatectomy liver
+    failure. cosim compare flags a mean above it, and only that."""
+    means, _, table = compared
+    p_90 = _mean(means, 90, "liver.P_pv")
+    assert p_90 >= 2.0 * _mean(means, 0, "liver.P_pv")
+    assert p_90 > _mean(means, 80, "liver.P_pv") > 14 * MMHG
+    assert 18 * MMHG < p_90 < 22 * MMHG
+    flags = [ln for ln in table.splitlines() if ln.startswith("* ")]
+    if p_90 > 20 * MMHG:
+        assert len(flags) == 1, table
+        assert flags[0].startswith(f"* {RESECTED[90].stem}: liver.P_pv = ")
+        assert "above 20 mmHg" in flags[0] and "Allard" in flags[0]
+    else:
+        assert flags == [], table
+
+
+def test_the_measured_changes_drawn_are_derived_from_the_measurements(tmp_path):
+    """data/hepatectomy/relative_changes.csv (the points of docs/hepatectomy.md's figure) is
+    what relative_changes.py derives from measurements.csv, nothing typed in."""
+    import importlib.util
+    path = REPO / "data" / "hepatectomy" / "relative_changes.py"
+    spec = importlib.util.spec_from_file_location("relative_changes", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.write(tmp_path / "changes.csv")
+    committed = (REPO / "data" / "hepatectomy" / "relative_changes.csv").read_text()
+    assert (tmp_path / "changes.csv").read_text() == committed
+    with open(tmp_path / "changes.csv") as f:
+        rows = list(csv.DictReader(f))
+    hammond = {r["quantity"]: float(r["change_percent"]) for r in rows
+               if r["label"].startswith("hammond2019")}
+    assert hammond["liver.P_pv"] == pytest.approx(100 * (13.0 / 9.3 - 1), abs=0.01)
+    assert hammond["liver.q_pv"] == pytest.approx(400.0)
+    assert not any("terlipressin" in r["derived_from"] or "human" in r["label"] for r in rows)

@@ -87,5 +87,10 @@ def test_the_ports_docs_components_shows_are_the_scenario_s():
     import yaml
     nodes = yaml.safe_load(SCENARIO.read_text())["nodes"]
     for node in nodes.values():
-        if node.get("type") == "component":
-            assert f"`{node['flow']}`" in section and f"`{node['pressure']}`" in section, node
+        if node.get("type") != "component":
+            continue
+        flow, pressure = node["flow"], node["pressure"]
+        if node["component"] == "beds" and flow != "Q_ven":      # Q_k, P_k, k = car_l, ...
+            assert f"`{flow[2:]}`" in section and pressure == "P_" + flow[2:], node
+        else:
+            assert f"`{flow}`" in section and f"`{pressure}`" in section, node

@@ -201,6 +201,28 @@ def hepatectomy_table(work: Path, out):
         "comparison.csv", "comparison.md", "comparison.png", ".cosim-run.json"}
 
 
+def short_closed_loops(*names, cycles: int = 3) -> Callable[[Path], None]:
+    """The closed-loop scenarios ``names`` (under scenarios/) of the copy cut to ``cycles``
+    cycles (a cycle of the 25-vessel loop takes seconds)."""
+    def prepare(work: Path):
+        for name in names:
+            path = work / "scenarios" / name
+            text = re.sub(r"max_cycles: \d+", f"max_cycles: {cycles}", path.read_text())
+            path.write_text(text)
+    return prepare
+
+
+def hepatectomy_closed_loop(work: Path, out):
+    folder = work / "out" / "hepatectomy_closed_loop"
+    assert {p.name for p in folder.iterdir()} == {
+        "comparison.csv", "comparison.md", "comparison.png", "comparison_versus.png",
+        ".cosim-run.json"}
+    table = (folder / "comparison.md").read_text()
+    rows = [ln for ln in table.splitlines() if ln.startswith("| ") and "[" in ln]
+    assert len(rows) == 7, table
+    assert "| liver.q_pv [ml/min/g] |" in table and "closed_loop_resected_90" in table
+
+
 def printed(*words):
     def check(work: Path, out):
         for w in words:
@@ -275,6 +297,14 @@ ENTRIES = (
           check=hepatectomy_table),
     Entry("scenarios/boileau2015/README.md", "cosim run scenarios/boileau2015/ibif.yaml",
           check=periodic_ibif),
+    # the intact loop and the 90 % resection, 3 cycles each (the seven to their periodic
+    # state take minutes: tests/coupling/test_hepatectomy_closed_loop.py runs three)
+    Entry("docs/hepatectomy.md", "--versus \"resection [%]=0,30,50,70,75,80,90\"",
+          edits=((r"    scenarios/hepatectomy/closed_loop_resected_(30|50|70|75|80)\.yaml \\\n",
+                  ""), (r"=0,30,50,70,75,80,90", "=0,90")),
+          prepare=short_closed_loops("closed_loop/closed_loop.yaml",
+                                     "hepatectomy/closed_loop_resected_90.yaml"),
+          check=hepatectomy_closed_loop),
 )
 
 

@@ -9,7 +9,8 @@ part of ``cosim benchmark``).
   alone in an open network (they are not connected to the tree but through the components),
   so the open loop lacks their cells (``..._cells`` gives both counts): the ratio is what the
   heart, the beds, the liver and the veins cost over RCR terminals (target <= 1.5). Each is
-  the best of a few cycles after a first;
+  the best of a few cycles after a first; ``closed_loop_steps_per_cycle`` gives both step
+  counts (the same time step: the difference is the cost per step);
 * ``closed_loop_to_periodic_state``: ``cosim run`` of the closed loop from its start
   (``PERIODIC_START``) to its periodic state (the scenario's own rule), wall time of the run;
   ``closed_loop_cycles``: the cycles it took (target: under a minute).
@@ -55,20 +56,21 @@ def open_loop_scenario(folder: Path) -> Path:
     return path
 
 
-def cycle_seconds(path: Path, repeats: int) -> tuple[float, int]:
+def cycle_seconds(path: Path, repeats: int) -> tuple[float, int, int]:
     """Best wall time [s] of one cycle of a scenario over ``repeats`` runs (after a first),
-    and its number of cells."""
+    its number of cells and its vessel steps per cycle."""
     from cosim.io import loader
     from cosim.solve.observers import StopAfterCycles
     from cosim.solve.run_loop import run
     scen = loader.load(path)
-    best, cells = math.inf, 0
+    best, cells, steps = math.inf, 0, 0
     for _ in range(repeats + 1):
         s = scen.solver()
         res = run(s, probes=scen.probes(), stop=StopAfterCycles(scen.period, 1),
                   sample_interval=scen.sample_interval, period=scen.period)
         best, cells = min(best, res.wall_time), int(s.A.size)
-    return best, cells
+        steps = int(res.summary()["counters"]["steps"])
+    return best, cells, steps
 
 
 def to_periodic_state(path: Path) -> tuple[float, int]:
@@ -83,13 +85,14 @@ def to_periodic_state(path: Path) -> tuple[float, int]:
 
 def main(quick: bool = False) -> None:
     repeats = 1 if quick else 3
-    closed, n_closed = cycle_seconds(LOOP / "closed_loop.yaml", repeats)
+    closed, n_closed, steps_closed = cycle_seconds(LOOP / "closed_loop.yaml", repeats)
     with tempfile.TemporaryDirectory() as tmp:
-        opened, n_open = cycle_seconds(open_loop_scenario(Path(tmp)), repeats)
+        opened, n_open, steps_open = cycle_seconds(open_loop_scenario(Path(tmp)), repeats)
     print(f"closed_loop_cycle: {closed:.3f} s")
     print(f"closed_loop_arteries_open_loop_cycle: {opened:.3f} s")
     print(f"closed_loop_cycle_vs_open_loop: {closed / opened:.2f} ratio")
     print(f"closed_loop_cells: {n_closed} cells (open loop {n_open})")
+    print(f"closed_loop_steps_per_cycle: {steps_closed} steps (open loop {steps_open})")
     wall, cycles = to_periodic_state(LOOP / "closed_loop.yaml")
     print(f"closed_loop_to_periodic_state: {wall:.1f} s")
     print(f"closed_loop_cycles: {cycles} cycles")

@@ -99,3 +99,31 @@ def test_the_measured_changes_drawn_are_derived_from_the_measurements(tmp_path):
     assert hammond["liver.P_pv"] == pytest.approx(100 * (13.0 / 9.3 - 1), abs=0.01)
     assert hammond["liver.q_pv"] == pytest.approx(400.0)
     assert not any("terlipressin" in r["derived_from"] or "human" in r["label"] for r in rows)
+
+
+@pytest.mark.parametrize("percent", (30, 50, 70, 75, 80, 90))
+def test_each_resection_holds_the_intact_blood_less_the_removed_tissue_s(percent):
+    """The start values of each resected file (write_closed_loop.py) put into the components
+    the blood of the intact loop's start with the resected liver (the removed tissue's blood
+    leaves; nothing is infused), and its liver is the remnant with its resistances per gram."""
+    import sys
+
+    import yaml
+    sys.path.insert(0, str(REPO / "scenarios" / "closed_loop"))
+    try:
+        import write_closed_loop as w
+    finally:
+        sys.path.pop(0)
+    path = REPO / "scenarios" / "hepatectomy" / f"closed_loop_resected_{percent}.yaml"
+    components = yaml.safe_load(path.read_text())["components"]
+    liver = w.resected_liver(percent)
+    for key, value in liver.items():
+        assert components["liver"]["parameters"][key] == pytest.approx(value, rel=1e-5), key
+    assert components["liver"]["parameters"]["M"] == pytest.approx(1.5 * (1 - percent / 100))
+    start = {c: {k: float(components[c]["parameters"][k]) for k in values}
+             for c, values in w.PERIODIC_START.items()}
+    # the start is not the intact one: the splanchnic veins hold more blood
+    assert start["splanchnic"]["P_v_gut_0"] > w.PERIODIC_START["splanchnic"]["P_v_gut_0"]
+    held = sum(w._component_volumes(liver, start).values())
+    intact = sum(w._component_volumes(liver, w.PERIODIC_START).values())
+    assert held == pytest.approx(intact, rel=1e-5)

@@ -280,8 +280,8 @@ def refined_start(percent: float, start: dict) -> dict:
     gut = comp.values("splanchnic.P_v_gut")[at]
     d = np.diff(gut)
     rho = float(np.dot(d[1:], d[:-1]) / np.dot(d[:-1], d[:-1])) if np.any(d[:-1]) else 0.0
-    if not 0.0 < rho < 0.995:
-        rho = 0.0                   # no geometric decay seen: keep the last state
+    if not 0.0 < rho < 0.995 or not (np.all(d > 0) or np.all(d < 0)):
+        rho = 0.0     # no geometric decay seen (or the mode is gone): keep the last state
     last, before = states(at[-1]), states(at[-2])
     limit = {c: {k: v + (v - before[c][k]) * rho / (1.0 - rho) for k, v in values.items()}
              for c, values in last.items()}

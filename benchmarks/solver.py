@@ -192,6 +192,8 @@ def main(quick: bool = False) -> int:
            scaled=False)
     from benchmarks.coupling import main as coupling
     coupling(quick)
+    from benchmarks.closed_loop import main as closed_loop
+    closed_loop(quick)
     from benchmarks.startup import main as startup
     startup(quick)
     if not quick:    # the clinical pipeline's figures (cohort wall time, Dask speed-up)

@@ -24,6 +24,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from benchmarks.report import figure
+
 REPO = Path(__file__).resolve().parent.parent
 LOOP = REPO / "scenarios" / "closed_loop"
 
@@ -88,13 +90,13 @@ def main(quick: bool = False) -> None:
     closed, n_closed, steps_closed = cycle_seconds(LOOP / "closed_loop.yaml", repeats)
     with tempfile.TemporaryDirectory() as tmp:
         opened, n_open, steps_open = cycle_seconds(open_loop_scenario(Path(tmp)), repeats)
-    print(f"closed_loop_cycle: {closed:.3f} s")
-    print(f"closed_loop_arteries_open_loop_cycle: {opened:.3f} s")
-    print(f"closed_loop_cycle_vs_open_loop: {closed / opened:.2f} ratio")
+    figure("closed_loop_cycle", closed, "s")
+    figure("closed_loop_arteries_open_loop_cycle", opened, "s")
+    figure("closed_loop_cycle_vs_open_loop", closed / opened, "ratio", ".2f", scaled=False)
     print(f"closed_loop_cells: {n_closed} cells (open loop {n_open})")
     print(f"closed_loop_steps_per_cycle: {steps_closed} steps (open loop {steps_open})")
     wall, cycles = to_periodic_state(LOOP / "closed_loop.yaml")
-    print(f"closed_loop_to_periodic_state: {wall:.1f} s")
+    figure("closed_loop_to_periodic_state", wall, "s", ".1f")
     print(f"closed_loop_cycles: {cycles} cycles")
 
 

@@ -29,14 +29,14 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
-import tempfile
 import time
 from pathlib import Path
 
-from fmpy import extract, read_model_description
+from cosim.core import resources
+from cosim.fmi import archive
 
-REPO = Path(__file__).resolve().parent.parent
-DRIVER = REPO / "benchmarks" / "fmu_step_driver.c"
+DRIVER = Path(__file__).resolve().parent / "fmu_step_driver.c"
+RCR = "Cosim.Terminals.RCR"
 
 
 def _driver_binary() -> Path | None:
@@ -56,19 +56,18 @@ def c_driver_ns(fmu: Path, inp: str, out: str, n: int = 200_000, h: float = 1e-4
     exe = _driver_binary()
     if exe is None:
         return math.nan
-    md = read_model_description(str(fmu))
+    err = archive.input_error(fmu)
+    names, _ = archive.check_archive(fmu, err)
+    md = archive.read_description(fmu, err)
+    if md.fmiVersion != "2.0":
+        raise err("the C driver runs FMI 2.0 FMUs", value=md.fmiVersion, allowed="2.0")
+    binary = archive.check_binary(names, md.fmiVersion, md.coSimulation.modelIdentifier, err)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    tmp = Path(tempfile.mkdtemp(prefix="cosim-bench-"))
-    try:
-        d = Path(extract(str(fmu), unzipdir=str(tmp)))
-        ident = md.coSimulation.modelIdentifier
-        so = d / "binaries" / "linux64" / f"{ident}.so"
-        res = subprocess.run([str(exe), str(so), md.guid, (d / "resources").as_uri(),
+    with archive.extracted(fmu, prefix="cosim-bench-") as d:
+        res = subprocess.run([str(exe), str(d / binary), md.guid, (d / "resources").as_uri(),
                               str(vr[inp]), str(vr[out]), str(n), str(h)],
                              check=True, capture_output=True, text=True)
-        return float(res.stdout.strip())
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    return float(res.stdout.strip())
 
 
 def _artery(n_cells: int, kind: str):
@@ -76,12 +75,11 @@ def _artery(n_cells: int, kind: str):
     with the same parameters, 200 steps in."""
     from benchmarks.solver import _solver
     from cosim.model.components import Component, FMUComponent, Port
-    from cosim.model.components.library import model_fmu
     from cosim.solve.solver import VesselSolver
     s = _solver(n_cells, 2, dt=5e-5)
     if kind == "fmu":
         r = s.conditions[1]
-        port = Port(Component(FMUComponent(model_fmu("Cosim.Terminals.RCR"), "rcr",
+        port = Port(Component(FMUComponent(resources.fmu_file(RCR), "rcr",
                                            {"R_p": r.R_p, "R_d": r.R_d, "C": r.C})),
                     flow="Q_in", pressure="P_in")
         s = VesselSolver(s.vessel, s.blood, s.left, port, order=2, dt=5e-5)
@@ -188,7 +186,8 @@ def cycle_seconds(path: Path, terminals: str | None = None, repeats: int = 3) ->
 
 
 def liver_cycle_seconds(repeats: int = 3) -> float:
-    return cycle_seconds(REPO / "scenarios" / "paper_abdominal_aorta_liver.yaml", None, repeats)
+    return cycle_seconds(resources.scenarios() / "paper_abdominal_aorta_liver.yaml", None,
+                         repeats)
 
 
 def _fmi_loop_source():
@@ -219,13 +218,12 @@ def _fmi_loop_source():
 def fmi_call_ns(n: int = 100_000) -> dict[str, float]:
     """ns per FMI call of the RCR FMU, called from compiled code."""
     import numpy as np
-    from cosim.model.components import FMUComponent
-    from cosim.model.components.library import model_fmu
+    from cosim.fmi.fmu import FMUComponent
     loop = _fmi_loop_source()
     out = {}
     for which, name in enumerate(("set", "get", "doStep", "get_state", "set_state",
                                   "directional_derivative")):
-        c = FMUComponent(model_fmu("Cosim.Terminals.RCR"), "bench", {"R_p": 1e7})
+        c = FMUComponent(resources.fmu_file(RCR), "bench", {"R_p": 1e7})
         c.start(0.0, {"Q_in": 0.0})
         ver, fn, inst = c.addresses()
         vin, vout = c.variables["Q_in"].vr, c.variables["P_in"].vr
@@ -240,9 +238,8 @@ def fmi_call_ns(n: int = 100_000) -> dict[str, float]:
 
 
 def main(quick: bool = False):
-    from cosim.model.components.library import model_fmu
     rep = 2 if quick else 5
-    c_ns = c_driver_ns(model_fmu("Cosim.Terminals.RCR"), "Q_in", "P_in",
+    c_ns = c_driver_ns(resources.fmu_file(RCR), "Q_in", "P_in",
                        n=50_000 if quick else 200_000)
     added, native = coupling_ns_per_step(5000 if quick else 20_000, rep)
     print(f"fmu_rcr_c_driver_set_step_get: {c_ns / 1000:.3f} us")
@@ -255,14 +252,14 @@ def main(quick: bool = False):
     exch, calls = exchange_ns_per_step(5000 if quick else 20_000, rep)
     print(f"fmu_rcr_exchange_per_step: {exch / 1000:.3f} us")
     print(f"fmu_rcr_fmi_calls_per_step: {calls:.2f} calls")
-    ibif = REPO / "scenarios" / "openbf" / "boileau2015" / "ibif" / "ibif.yaml"
+    ibif = resources.scenarios() / "openbf" / "boileau2015" / "ibif" / "ibif.yaml"
     walls = periodic_walls(ibif, ("fmu", "native"), rep)
     w_fmu, w_nat = walls["fmu"], walls["native"]
     print(f"openbf_ibif_fmu_terminals_to_periodic_state: {w_fmu:.3f} s")
     print(f"openbf_ibif_native_terminals_to_periodic_state: {w_nat:.3f} s")
     print(f"openbf_ibif_fmu_vs_native: {w_fmu / w_nat:.2f} x")
     print(f"hepatic_network_liver_fmu_one_cycle: {liver_cycle_seconds(rep):.3f} s")
-    hepatic = REPO / "scenarios" / "paper_abdominal_aorta_hepatic.yaml"
+    hepatic = resources.scenarios() / "paper_abdominal_aorta_hepatic.yaml"
     print(f"hepatic_network_native_terminals_one_cycle: {cycle_seconds(hepatic, 'native', rep):.3f} s")
     for name, ns in fmi_call_ns(20_000 if quick else 100_000).items():
         print(f"fmi_{name}_rcr: {ns:.0f} ns")

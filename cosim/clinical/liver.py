@@ -19,54 +19,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosim.core import resources
+from cosim.fmi.instance import FMUInstance
 from cosim.lumped import parameter_sets
-from cosim.lumped.runner import FMUError
 
 _INSTANCE = {}
 
 
 def fmu_path():
-    return resources.fmus() / "fmi2" / "Cosim_Organs_Liver.fmu"
+    """The shipped FMI 2.0 liver FMU (:func:`cosim.core.resources.fmu_file`)."""
+    return resources.fmu_file("Cosim.Organs.Liver")
 
 
 def liver_instance():
     """The process's liver FMU instance (created on first use, reset for each run)."""
     inst = _INSTANCE.get("liver")
     if inst is None:
-        from cosim.lumped.runner import FMUInstance
         inst = FMUInstance(fmu_path(), instance_name="liver")
         _INSTANCE["liver"] = inst
         _INSTANCE["resets"] = 0
         atexit.register(inst.close)
     return inst
-
-
-class _RawStepper:
-    """set input, fmi2DoStep, get outputs through the FMU's C functions with preallocated
-    buffers (fmpy's wrappers cost ~20 us a call; these ~2 us). Any non-OK status raises."""
-
-    def __init__(self, inst, input_name: str, outputs):
-        import ctypes
-        fmu = inst.raw
-        self.inst, self.c = inst, fmu.component
-        self.set, self.get, self.do = (getattr(fmu.dll, n) for n in
-                                       ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep"))
-        self.vr_in = (ctypes.c_uint * 1)(inst.vr[input_name])
-        self.val_in = (ctypes.c_double * 1)()
-        self.vr_out = (ctypes.c_uint * len(outputs))(*[inst.vr[o] for o in outputs])
-        self.val_out = (ctypes.c_double * len(outputs))()
-        self.n_out = len(outputs)
-
-    def outputs(self) -> np.ndarray:
-        if self.get(self.c, self.vr_out, self.n_out, self.val_out) != 0:
-            raise FMUError("fmi2GetReal", self.inst.messages[-3:])
-        return np.frombuffer(self.val_out, dtype=float).copy()
-
-    def __call__(self, value: float, t: float, h: float) -> np.ndarray:
-        self.val_in[0] = value
-        if self.set(self.c, self.vr_in, 1, self.val_in) != 0 or self.do(self.c, t, h, 1) != 0:
-            raise FMUError("fmi2SetReal/fmi2DoStep", self.inst.messages[-3:])
-        return self.outputs()
 
 
 @dataclass
@@ -112,12 +84,12 @@ def run_liver(t: np.ndarray, P_a: np.ndarray, P_pv: float, P_v: float, parameter
         inst.reset(dict(parameters, **dict(zip((f"{k}_0" for k in lobes), p0))),
                    {"P_a": float(mid[0]), "P_pv": P_pv, "P_v": P_v})
         _INSTANCE["resets"] += 1
-        return _RawStepper(inst, "P_a", names)
+        return inst.stepper(("P_a",), names)
 
     def one_cycle(step, out, t0):
         out[0] = step.outputs()
         for k in range(n):
-            out[k + 1] = step(float(mid[k]), t0 + k * h, h)
+            out[k + 1] = step((float(mid[k]),), t0 + k * h, h)
 
     out = np.empty((n + 1, len(names)))
     xa = np.array([parameters[f"{k}_0"] for k in lobes], dtype=float)

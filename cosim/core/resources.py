@@ -48,8 +48,34 @@ def folder(name: str) -> Path:
 
 
 def fmus() -> Path:
-    """cosim's FMUs (``fmi2/``, ``fmi3/``, ``manifest.json``)."""
+    """cosim's FMUs (``fmi2/``, ``fmi3/``, ``manifest.json``); one model's is
+    :func:`fmu_file`."""
     return folder("fmus")
+
+
+FMI_VERSIONS = ("2.0", "3.0")
+
+
+def fmu_name(model: str) -> str:
+    """The file name of a model's FMU: the class name with ``_`` for ``.``
+    (``Cosim.Organs.Liver`` -> ``Cosim_Organs_Liver.fmu``)."""
+    return model.replace(".", "_") + ".fmu"
+
+
+def fmu_file(model: str, fmi_version: str = "2.0", folder: Path | None = None) -> Path:
+    """The built FMU of one of cosim's models: ``<folder>/fmi2/<id>.fmu`` (or ``fmi3/``), in
+    :func:`fmus` unless another build ``folder`` is named. :class:`InputError` if it is not
+    built (naming the models that are)."""
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"fmi_version must be one of {FMI_VERSIONS}, not {fmi_version!r}")
+    sub = (Path(folder) if folder is not None else fmus()) / f"fmi{fmi_version[0]}"
+    path = sub / fmu_name(model)
+    if not path.is_file():
+        known = sorted(p.stem.replace("_", ".") for p in sub.glob("*.fmu"))
+        raise InputError(f"the FMU of {model} is not built ({path} is missing)", key="fmu",
+                         value=model, allowed=("one of " + ", ".join(known)) if known else
+                         "run `cosim build-fmus` first")
+    return path
 
 
 def modelica() -> Path:

@@ -7,20 +7,16 @@ parameters (SI values converted to the FMU's declared units), and instantiates t
 Between runs the instance is reset and initialized again (:meth:`FMUComponent.start`), never
 extracted again: a cohort runs thousands of simulations with the same instances.
 
-The compiled master loop (:mod:`cosim.numerics.ports`) calls the FMU's own C functions through
-the addresses from :meth:`FMUComponent.addresses`; everything else (instantiate, initialize,
-reset, log messages, FMU state for chunk redos) goes through fmpy and
-:class:`cosim.lumped.runner.FMUInstance`.
+The file checks are those of :mod:`cosim.fmi.archive`; the instance is a
+:class:`cosim.fmi.instance.FMUInstance` (instantiate, initialize, reset, log messages, FMU
+state for chunk redos, through fmpy). The compiled master loop (:mod:`cosim.numerics.ports`)
+calls the FMU's own C functions through the addresses from :meth:`FMUComponent.addresses`.
 """
 
 from __future__ import annotations
 
-import ctypes
 import math
 import weakref
-import posixpath
-import xml.etree.ElementTree as ET
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
@@ -28,12 +24,9 @@ from typing import Mapping
 import numpy as np
 
 from cosim.core.errors import InputError
-from cosim.numerics.fmi_calls import FMI2, FMI3, FN_SLOTS
-
-_FMI2_NAMES = ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep", "fmi2GetFMUstate",
-               "fmi2SetFMUstate", "fmi2GetDirectionalDerivative")
-_FMI3_NAMES = ("fmi3SetFloat64", "fmi3GetFloat64", "fmi3DoStep", "fmi3GetFMUState",
-               "fmi3SetFMUState", "fmi3GetDirectionalDerivative")
+from cosim.fmi import archive
+from cosim.fmi.functions import C_NAMES, FN_DERIV, version_code
+from cosim.fmi.instance import FMUError, FMUInstance
 
 
 @dataclass(frozen=True)
@@ -85,63 +78,20 @@ class FMUComponent:
                           source=self.source, key=key, value=value, allowed=allowed)
 
     def _check_archive(self):
-        if not self.path.is_file():
-            raise self._err("file not found", value=str(self.path))
-        if not zipfile.is_zipfile(self.path):
-            raise self._err("not an FMU: the file is not a zip archive", value=str(self.path))
-        with zipfile.ZipFile(self.path) as z:
-            names = z.namelist()
-            for n in names:
-                parts = n.replace("\\", "/").split("/")
-                if n.startswith(("/", "\\")) or posixpath.isabs(n) or ".." in parts or ":" in parts[0]:
-                    raise self._err("unsafe path in the archive (absolute or leaving the FMU)",
-                                    value=n, allowed="relative paths inside the FMU")
-            if "modelDescription.xml" not in names:
-                raise self._err("not an FMU: no modelDescription.xml in the archive")
-            self._names = names
-            self._xml = z.read("modelDescription.xml")
+        self._names, self._xml = archive.check_archive(self.path, self._err)
 
     def _read_description(self):
-        from fmpy import platform, platform_tuple, read_model_description
-        try:
-            md = read_model_description(str(self.path), validate=False)
-        except Exception as err:  # fmpy raises plain exceptions for malformed XML
-            raise self._err(f"cannot read modelDescription.xml: {err}") from None
+        md = archive.read_description(self.path, self._err)
         self.md = md
-        if md.fmiVersion not in ("2.0", "3.0"):
-            raise self._err("unsupported FMI version", value=md.fmiVersion, allowed="2.0, 3.0")
-        self.version = FMI2 if md.fmiVersion == "2.0" else FMI3
-        cs = md.coSimulation
-        if cs is None:
-            raise self._err("the FMU has no co-simulation interface (Model Exchange only)",
-                            allowed="an FMI 2.0 or 3.0 co-simulation FMU")
+        self.version = version_code(md.fmiVersion)
         self.model_name = md.modelName
-        self.identifier = cs.modelIdentifier
-        plat = platform if self.version == FMI2 else platform_tuple
-        ext = {"linux": ".so", "darwin": ".dylib", "win": ".dll"}
-        suffix = next((s for k, s in ext.items() if k in plat), ".so")
-        binary = f"binaries/{plat}/{self.identifier}{suffix}"
-        if binary not in self._names:
-            have = sorted({n.split("/")[1] for n in self._names
-                           if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[1]})
-            raise self._err(f"no binary for this platform ({binary} is missing)",
-                            allowed="FMUs with binaries for " + plat
-                            + (f"; this one has: {', '.join(have)}" if have else
-                               "; this one has no binaries"))
-        root = ET.fromstring(self._xml)
-        cs_xml = root.find("CoSimulation")
-        attr = (lambda k: (cs_xml.get(k) or "false").lower() == "true")
-        if self.version == FMI2:
-            self.can_state = attr("canGetAndSetFMUstate")
-            self.has_derivatives = attr("providesDirectionalDerivative")
-        else:
-            self.can_state = attr("canGetAndSetFMUState")
-            self.has_derivatives = attr("providesDirectionalDerivatives")
-        self.variable_step = attr("canHandleVariableCommunicationStepSize")
-        if cs_xml.get("canBeInstantiatedOnlyOncePerProcess", "false").lower() == "true":
-            self.once_per_process = True
-        else:
-            self.once_per_process = False
+        self.identifier = md.coSimulation.modelIdentifier
+        archive.check_binary(self._names, md.fmiVersion, self.identifier, self._err)
+        caps = archive.capabilities(self._xml, md.fmiVersion)
+        self.can_state = caps.can_state
+        self.has_derivatives = caps.has_derivatives
+        self.variable_step = caps.variable_step
+        self.once_per_process = caps.once_per_process
         arrays = [v.name for v in md.modelVariables if getattr(v, "dimensions", None)
                   and v.causality in ("input", "output")]
         if arrays:
@@ -293,7 +243,6 @@ class FMUComponent:
     def start(self, t0: float, inputs: Mapping[str, float], parameters: Mapping[str, float] = ()):
         """Instantiate (first run) or reset (later runs), set the parameters (and the extra
         ``parameters``, e.g. initial states from the warm start) and the inputs, initialize."""
-        from cosim.lumped.runner import FMUError, FMUInstance
         pars = {**self.parameters, **dict(parameters)}
         try:
             if self.instance is None:
@@ -310,21 +259,13 @@ class FMUComponent:
             raise self._err(f"initialization failed: {err}") from None
 
     def addresses(self) -> tuple[int, np.ndarray, int]:
-        """(FMI version, function addresses in the order of cosim.numerics.fmi_calls.FN_*,
-        instance pointer) for the compiled loop."""
-        fmu = self.instance.raw
-        names = _FMI2_NAMES if self.version == FMI2 else _FMI3_NAMES
-        fn = np.zeros(FN_SLOTS, dtype=np.int64)
-        for k, n in enumerate(names):
-            f = getattr(fmu.dll, n, None)
-            if f is None:
-                if k == 5 and not self.has_derivatives:
-                    continue
-                raise self._err(f"the binary does not export {n}")
-            fn[k] = ctypes.cast(f, ctypes.c_void_p).value
-        handle = fmu.component
-        inst = handle.value if hasattr(handle, "value") else int(handle)
-        return self.version, fn, int(inst)
+        """(FMI version code, function addresses in the order of the slots of
+        :mod:`cosim.fmi.functions`, instance pointer) for the compiled loop."""
+        fn = self.instance.function_addresses()
+        for k, name in enumerate(C_NAMES[self.version]):
+            if fn[k] == 0 and not (k == FN_DERIV and not self.has_derivatives):
+                raise self._err(f"the binary does not export {name}")
+        return self.version, fn, self.instance.address
 
     def get(self, name: str) -> float:
         return float(self.instance.get(name)[0])

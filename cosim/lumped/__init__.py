@@ -11,8 +11,10 @@ Modules, one job each:
 - :mod:`cosim.lumped.build`: ``build_fmus`` (the ``cosim build-fmus`` command) and the manifest.
 - :mod:`cosim.lumped.omc`: the optional OpenModelica export (when ``omc`` is on PATH).
 - :mod:`cosim.lumped.parameter_sets`: named parameter sets of the models.
-- :mod:`cosim.lumped.runner`: run one FMU instance by variable names (fmpy underneath).
-- :mod:`benchmarks.fmu_python`: cost per co-simulation step of the built FMUs.
+- :mod:`cosim.lumped.closed_loop`: a 0-D closed circulation of the organ models.
+
+The built FMUs are run through :mod:`cosim.fmi` (``FMUInstance``), found through
+:mod:`cosim.core.resources`; :mod:`benchmarks.fmu_python` measures their cost per step.
 
 The FMI implementation in C is in ``cosim/lumped/c/`` (see ``cosim_core.h``); the models'
 equations are in ``modelica/Cosim/``; the user documentation is ``docs/organ-models.md``.

@@ -7,7 +7,8 @@ For each model class:
 2. generate the C code of the model functions and Jacobians with CasADi (:mod:`.codegen`);
 3. for FMI 2.0 (Model Exchange + Co-Simulation) and FMI 3.0 (Co-Simulation + Model Exchange):
    write ``modelDescription.xml`` (:mod:`.fmi_xml`), compile the sources with the system C
-   compiler and zip the FMU with its sources (:mod:`.package`).
+   compiler and zip the FMU with its sources (:mod:`.package`);
+4. check each FMU as a run reads it, through cosim's FMI layer (:func:`check_fmu`).
 
 ``out_dir`` receives ``fmi2/<id>.fmu``, ``fmi3/<id>.fmu`` (``<id>`` is the class name with
 ``_`` for ``.``), ``parameter_sets.json`` (named parameter sets read from
@@ -36,6 +37,8 @@ import numpy as np
 
 from cosim.core import resources
 from cosim.core.errors import InputError
+from cosim.fmi import archive
+from cosim.fmi.instance import FMUError, FMUInstance
 
 from . import codegen, fmi_xml, fmu_docs, omc, package
 from .errors import BuildError
@@ -45,15 +48,8 @@ from .translate import load_rumoca, rumoca_version, translate
 
 #: packages whose classes (listed in their package.order) are built into FMUs
 FMU_PACKAGES = ("Cosim.Terminals", "Cosim.Organs")
-FMI_VERSIONS = ("2.0", "3.0")
+FMI_VERSIONS = resources.FMI_VERSIONS
 PARAMETER_SET_PACKAGE = "Cosim.ParameterSets"
-
-
-def repo_root() -> Path:
-    """The folder of the shipped ``fmus/`` and ``modelica/``: the source checkout, or
-    ``cosim/_shipped/`` of an installed package (:func:`cosim.core.resources.root`); the
-    manifest's ``source`` paths are relative to it."""
-    return resources.root()
 
 
 def default_modelica_root() -> Path:
@@ -91,9 +87,9 @@ def discover_models(mo_root: Path, packages: tuple[str, ...] = FMU_PACKAGES) -> 
     return tuple(models)
 
 
-_REPO_MODELICA = resources.modelica()
-#: the model classes of the repository's modelica/ folder (empty outside a checkout)
-MODELS = discover_models(_REPO_MODELICA) if (_REPO_MODELICA / "Cosim").is_dir() else ()
+_SHIPPED_MODELICA = resources.modelica()
+#: the model classes of the shipped modelica/ folder (:func:`cosim.core.resources.modelica`)
+MODELS = discover_models(_SHIPPED_MODELICA) if (_SHIPPED_MODELICA / "Cosim").is_dir() else ()
 
 
 def source_file(mo_root: Path, class_name: str) -> Path:
@@ -119,18 +115,6 @@ def package_hash(mo_root: Path, top: str) -> str:
         if f.is_file():
             h.update(f.relative_to(mo_root).as_posix().encode() + b"\0" + f.read_bytes())
     return h.hexdigest()
-
-
-def fmu_file(class_name: str, fmi_version: str = "2.0", fmu_dir: Path | None = None) -> Path:
-    """Path of the built FMU of ``class_name`` (e.g. ``Cosim.Organs.Liver``) for FMI 2.0 or
-    3.0 in ``fmu_dir`` (default: the repository's ``fmus/``); raises if it is not built."""
-    if fmi_version not in FMI_VERSIONS:
-        raise ValueError(f"fmi_version must be one of {FMI_VERSIONS}, not {fmi_version!r}")
-    folder = Path(fmu_dir) if fmu_dir is not None else resources.fmus()
-    path = folder / f"fmi{fmi_version[0]}" / (class_name.replace(".", "_") + ".fmu")
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} does not exist: run `cosim build-fmus`")
-    return path
 
 
 def load_model(class_name: str, mo_root: Path, log: Callable[[str], None] = print) -> LumpedModel:
@@ -188,6 +172,24 @@ def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[s
     path = out_dir / f"fmi{fmi_version[0]}" / f"{ident}.fmu"
     package.write_fmu(path, files)
     return path
+
+
+def check_fmu(path: Path, class_name: str) -> None:
+    """The built FMU as a scenario's run reads it (:mod:`cosim.fmi`): the archive, the model
+    description (FMI 2.0 or 3.0, co-simulation) and, where the FMU has a binary for this
+    machine, one instance instantiated and initialized with the model's start values, then
+    freed. :class:`BuildError` naming the model and the FMU if any of it fails."""
+    def err(what, key=None, value=None, allowed=None):
+        return BuildError(f"{class_name}: the built FMU {path} fails cosim's check: {what}"
+                          + (f" ({value})" if value is not None else ""))
+    names, _ = archive.check_archive(path, err)
+    md = archive.read_description(path, err)
+    if archive.binary_name(md.fmiVersion, md.coSimulation.modelIdentifier) not in names:
+        return   # no binary for this machine in this build (a cross build)
+    try:
+        FMUInstance(path, validate=False).close()
+    except FMUError as e:
+        raise err(str(e)) from None
 
 
 def parameter_sets(mo_root: Path) -> dict[str, dict]:
@@ -280,6 +282,7 @@ def build_fmus(out_dir: Path, log: Callable[[str], None] = print,
         src = source_file(mo_root, class_name)
         for version in FMI_VERSIONS:
             path = build_fmu(model, version, out_dir, tools, targets, sets)
+            check_fmu(path, class_name)
             data = path.read_bytes()
             with zipfile.ZipFile(path) as z:
                 binaries = [{"file": n, "platform": n.split("/")[1],

@@ -26,7 +26,7 @@ Two ways to integrate the loop:
   compiled into the FMUs) and the stand-ins into one CasADi ODE and integrates it with CVODES
   (BDF, tolerances below). BDF methods conserve linear invariants, so the total blood volume is
   constant to round-off.
-* :func:`simulate_fmus` steps the FMUs (fmpy, via :class:`~cosim.lumped.runner.FMUInstance`) in
+* :func:`simulate_fmus` steps the FMUs (fmpy, via :class:`~cosim.fmi.instance.FMUInstance`) in
   lockstep with the stand-ins, with the explicit (Jacobi) exchange: every FMU steps over
   ``[t, t + h]`` with the stand-in values at ``t``, the stand-ins step with the FMU outputs at
   ``t`` (branches: their own resistance implicit), and a node receives through each
@@ -44,6 +44,8 @@ from typing import Mapping
 
 import casadi as ca
 import numpy as np
+
+from cosim.fmi.instance import FMUInstance
 
 MMHG = 133.322387415  # Pa
 ML = 1e-6  # m3
@@ -443,8 +445,6 @@ def simulate_fmus(loop: Loop, fmu_dir: Path, fmi_version: str, h: float, t_end: 
                   record_every: int = 10) -> Run:
     """Step the models' FMUs in lockstep with the stand-ins (module docstring), from the state
     ``z0`` of :class:`Assembled` (default: the start values), with step ``h`` to ``t_end``."""
-    from .runner import FMUInstance
-
     asm = Assembled(loop)
     z0 = asm.initial_state() if z0 is None else np.asarray(z0, dtype=float)
     x0 = dict(zip(asm.names, z0 * asm.scale))

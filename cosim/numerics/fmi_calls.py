@@ -1,29 +1,18 @@
 """FMI C functions called from compiled code through their addresses.
 
-fmpy loads an FMU's shared library and instantiates it; the compiled master loop then calls the
-FMU's own ``fmi2SetReal``, ``fmi2DoStep``, ... (or their FMI 3.0 equivalents) directly, through
-the function addresses that :class:`cosim.model.components.FMUComponent` reads from the loaded library.
-An address is an ``int64`` argument of the kernel, so the machine code does not depend on where a
-library was loaded and stays cacheable. Each call here costs a few nanoseconds beyond the FMU's
-own work (a Python-level fmpy call costs microseconds).
+:class:`cosim.fmi.instance.FMUInstance` loads an FMU's shared library (fmpy) and instantiates
+it; the compiled master loop then calls the FMU's own ``fmi2SetReal``, ``fmi2DoStep``, ... (or
+their FMI 3.0 equivalents) directly, through the function addresses of
+:meth:`~cosim.fmi.instance.FMUInstance.function_addresses` (one per slot of
+:mod:`cosim.fmi.functions`, which lists the functions of each slot). An address is an ``int64``
+argument of the kernel, so the machine code does not depend on where a library was loaded and
+stays cacheable. Each call here costs a few nanoseconds beyond the FMU's own work (a
+Python-level fmpy call costs microseconds).
 
 Every pointer argument (instance, value-reference and value arrays, FMU-state handles) is passed
 as an integer address; C ``bool`` arguments are passed as 32-bit integers (0 or 1), which the
 x86-64 and AArch64 calling conventions read the same way. Every function returns the FMI status
 (0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal).
-
-Function slots (rows of a component's address table) and the two FMI versions:
-
-=============  =================================  =====================================
-slot           FMI 2.0                            FMI 3.0
-=============  =================================  =====================================
-FN_SET         fmi2SetReal                        fmi3SetFloat64
-FN_GET         fmi2GetReal                        fmi3GetFloat64
-FN_STEP        fmi2DoStep                         fmi3DoStep
-FN_GET_STATE   fmi2GetFMUstate                    fmi3GetFMUState
-FN_SET_STATE   fmi2SetFMUstate                    fmi3SetFMUState
-FN_DERIV       fmi2GetDirectionalDerivative       fmi3GetDirectionalDerivative
-=============  =================================  =====================================
 """
 
 from __future__ import annotations
@@ -33,10 +22,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from cosim.core.jit import njit
-
-FN_SET, FN_GET, FN_STEP, FN_GET_STATE, FN_SET_STATE, FN_DERIV = range(6)
-FN_SLOTS = 6
-FMI2, FMI3 = 2, 3
+from cosim.fmi.functions import FMI2, FN_DERIV, FN_GET, FN_GET_STATE, FN_SET, FN_SET_STATE, FN_STEP
 
 _I32 = ir.IntType(32)
 _I64 = ir.IntType(64)

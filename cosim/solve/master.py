@@ -29,7 +29,7 @@ import numpy as np
 
 from cosim.model.components.component import Link, Setting
 from cosim.core.errors import InputError, NumericalError
-from cosim.lumped.runner import FMUError
+from cosim.fmi.instance import FMUError
 from cosim.numerics import codes
 from cosim.numerics import ports as P
 from cosim.numerics.fmi_calls import fmi_get_state, fmi_set_state

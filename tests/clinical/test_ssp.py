@@ -7,7 +7,7 @@ from cosim.clinical.config import Config
 from cosim.clinical.liver import fmu_path, liver_parameters
 from cosim.clinical.ssp import export_liver, liver_values
 from cosim.lumped import parameter_sets
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 ecospy = pytest.importorskip("ecospy")
 

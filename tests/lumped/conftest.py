@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from cosim.core.resources import fmu_file
 from cosim.lumped.build import build_fmus
 
 NATIVE = ("x86_64-linux",)
@@ -24,8 +25,6 @@ def fmu_path(fmu_dir):
     """fmu_path("Cosim.Organs.Liver", "3.0") -> path of the built FMU."""
 
     def path(class_name: str, fmi_version: str) -> Path:
-        p = fmu_dir / f"fmi{fmi_version[0]}" / (class_name.replace(".", "_") + ".fmu")
-        assert p.is_file(), p
-        return p
+        return fmu_file(class_name, fmi_version, folder=fmu_dir)
 
     return path

@@ -44,7 +44,7 @@ def test_the_shipped_linux_binaries_refuse_freed_pointers(version, tmp_path):
     """The same driver on the shipped fmus/ binaries: x86_64-linux natively and aarch64-linux
     under qemu-user. (The Windows DLL is built from the same C with the same volatile stores;
     its allocator cannot be replaced this way, so it is not run here.)"""
-    from cosim.lumped.build import fmu_file
+    from cosim.core.resources import fmu_file
     fmu = fmu_file(RCR, version)
     with zipfile.ZipFile(fmu) as z:
         z.extractall(tmp_path)

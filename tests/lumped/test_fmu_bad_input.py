@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from cosim.lumped.runner import FMUError, FMUInstance
+from cosim.fmi.instance import FMUError, FMUInstance
 
 VERSIONS = ("2.0", "3.0")
 LIVER = "Cosim.Organs.Liver"

@@ -12,7 +12,7 @@ import zlib
 import pytest
 from fmpy import extract
 
-from cosim.lumped.runner import FMUError, FMUInstance
+from cosim.fmi.instance import FMUError, FMUInstance
 
 VERSIONS = ("2.0", "3.0")
 RCR = "Cosim.Terminals.RCR"

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 VERSIONS = ("2.0", "3.0")
 

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from cosim.lumped.build import MODELS, fmu_file
+from cosim.core.resources import fmu_file
+from cosim.lumped.build import MODELS
 
 DRIVERS = Path(__file__).parent / "data" / "drivers"
 SEEDS = (1, 2)

@@ -15,7 +15,7 @@ import pytest
 from fmpy import extract, read_model_description
 
 from cosim.lumped.build import MODELS
-from cosim.lumped.runner import FMUError, FMUInstance
+from cosim.fmi.instance import FMUError, FMUInstance
 
 VERSIONS = ("2.0", "3.0")
 RCR, RCRP, LIVER = "Cosim.Terminals.RCR", "Cosim.Terminals.RCRPressureInput", "Cosim.Organs.Liver"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cosim.lumped.build import build_fmus
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 DATA = Path(__file__).parent / "data"
 

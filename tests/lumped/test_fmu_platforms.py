@@ -15,7 +15,9 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from cosim.lumped.build import MODELS, fmu_file, repo_root
+from cosim.core import resources
+from cosim.core.resources import fmu_file
+from cosim.lumped.build import MODELS
 
 DRIVERS = Path(__file__).parent / "data" / "drivers"
 FOLDERS = {"2.0": ("linux64", "win64", "aarch64-linux"),
@@ -63,13 +65,13 @@ def test_binaries_need_only_system_libraries(tmp_path, model, version):
 def test_manifest_records_every_binary_with_checksum_and_toolchain():
     import hashlib
 
-    manifest = json.loads((repo_root() / "fmus" / "manifest.json").read_text())
+    manifest = json.loads((resources.fmus() / "manifest.json").read_text())
     for e in manifest["fmus"]:
         if e["route"] == "openmodelica":
             continue
         assert e["platforms"] == sorted(FOLDERS[e["fmi_version"]], key=e["platforms"].index)
         assert set(e["platforms"]) == set(FOLDERS[e["fmi_version"]])
-        z = zipfile.ZipFile(repo_root() / "fmus" / e["file"])
+        z = zipfile.ZipFile(resources.fmus() / e["file"])
         for b in e["binaries"]:
             assert hashlib.sha256(z.read(b["file"])).hexdigest() == b["sha256"]
             assert b["toolchain"]

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 REFERENCE = Path(__file__).parent / "data" / "results_7b3220b.npz"
 STEPS = [1e-3] * 300 + [5e-3] * 50 + [0.1] * 20 + [2.0] * 5

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 VERSIONS = ("2.0", "3.0")
 LIVER = "Cosim.Organs.Liver"
@@ -50,7 +50,7 @@ def test_serialized_state_restores_in_another_instance(fmu_path, version):
 
 @pytest.mark.parametrize("version", VERSIONS)
 def test_corrupted_serialized_state_is_an_error(fmu_path, version):
-    from cosim.lumped.runner import FMUError
+    from cosim.fmi.instance import FMUError
 
     with FMUInstance(fmu_path(LIVER, version)) as fmu:
         blob = bytearray(fmu.serialize(fmu.get_state()))

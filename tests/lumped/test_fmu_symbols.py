@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from cosim.lumped.build import MODELS, fmu_file
+from cosim.core.resources import fmu_file
+from cosim.lumped.build import MODELS
 from tests.lumped.test_fmu_fuzz import source_files
 
 DRIVERS = Path(__file__).parent / "data" / "drivers"

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cosim.lumped.closed_loop import MMHG, double_hill_max, load
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 HEART = "Cosim.Organs.Heart"
 

@@ -9,11 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cosim.core import resources
+from cosim.fmi.instance import FMUInstance
 from cosim.lumped import build as build_mod
 from cosim.lumped import parameter_sets
 from cosim.lumped.build import MODELS, build_fmus
 from cosim.lumped.errors import BuildError
-from cosim.lumped.runner import FMUInstance
 from tests.lumped.conftest import NATIVE
 
 DATA = Path(__file__).parent / "data"
@@ -26,7 +27,7 @@ def test_manifest_lists_every_fmu_with_hash_tools_and_source(fmu_dir):
     for e in manifest["fmus"]:
         data = (fmu_dir / e["file"]).read_bytes()
         assert hashlib.sha256(data).hexdigest() == e["sha256"]
-        src = build_mod.repo_root() / e["source"]
+        src = resources.root() / e["source"]
         assert src.is_file() and src.suffix == ".mo"
         assert hashlib.sha256(src.read_bytes()).hexdigest() == e["source_sha256"]
         assert e["route"] == "rumoca+casadi"

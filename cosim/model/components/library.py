@@ -27,7 +27,6 @@ from cosim.model import boundary_conditions as bc
 from cosim.model.components.component import Component, Port
 from cosim.fmi.fmu import FMUComponent
 from cosim.core import resources
-from cosim.core.errors import InputError
 
 KNOWN_PORTS = {
     "Cosim.Terminals.RCR": ("Q_in", "P_in"),
@@ -73,22 +72,9 @@ def flags(model_name: str, component: str, means: dict[str, float]) -> list[str]
     return out
 
 
-def fmus_folder() -> Path:
-    """cosim's FMUs: ``fmus/`` of the source checkout, or of an installed package
-    (:func:`cosim.core.resources.fmus`)."""
-    return resources.fmus()
-
-
 def model_fmu(model: str, fmi: str = "2.0") -> Path:
-    """The built FMU of one of cosim's models."""
-    folder = fmus_folder() / f"fmi{fmi[0]}"
-    path = folder / (model.replace(".", "_") + ".fmu")
-    if not path.is_file():
-        known = sorted(p.stem.replace("_", ".") for p in folder.glob("*.fmu"))
-        raise InputError(f"the FMU of {model} is not built ({path} is missing)", key="fmu",
-                         value=model, allowed=("one of " + ", ".join(known)) if known else
-                         "run `cosim build-fmus` first")
-    return path
+    """The built FMU of one of cosim's models (:func:`cosim.core.resources.fmu_file`)."""
+    return resources.fmu_file(model, fmi)
 
 
 def is_model_name(ref: str) -> bool:

@@ -1,28 +1,38 @@
-"""A small typed layer over fmpy to run one co-simulation instance of an FMU (FMI 2.0 or 3.0).
+"""One co-simulation instance of an FMU (FMI 2.0 or 3.0), addressed by variable names.
 
-Used by the tests and usable by the co-simulation master: variables are addressed by name,
-the FMU's log messages are collected in :attr:`FMUInstance.messages`, and a failed FMI call
-raises :class:`FMUError` carrying those messages. The FMU is extracted once into a private
-temporary folder that :meth:`FMUInstance.close` removes.
+:class:`FMUInstance` is cosim's one Python interface to a running FMU, a thin layer over fmpy
+(whose calls map 1:1 to the FMI functions): instantiate, initialize with parameters and inputs,
+set and get values by name, step, reset, get/set/serialize FMU states, directional
+derivatives. The FMU's log messages are collected in :attr:`FMUInstance.messages`, and a failed
+FMI call raises :class:`FMUError` carrying those messages. The FMU is extracted once into a
+private temporary folder that :meth:`FMUInstance.close` removes.
 
-Each call goes through fmpy's Python layer (a few microseconds); a co-simulation hot loop
-should call the FMI functions through preallocated ctypes buffers instead, as
-:mod:`benchmarks.fmu_python` does (about 1-2 us per step).
+Each of those calls goes through fmpy's Python layer (several microseconds). Two faster ways
+reach the FMU's own C functions:
+
+* :meth:`FMUInstance.stepper`: a :class:`Stepper` that sets inputs, steps and gets outputs
+  through preallocated ctypes buffers (about 1-2 us per step, for Python loops such as the
+  liver circuit of :mod:`cosim.clinical.liver`);
+* :meth:`FMUInstance.function_addresses` and :attr:`FMUInstance.address`: the C functions'
+  addresses (slots of :mod:`cosim.fmi.functions`) and the instance pointer, which the compiled
+  master loop calls through :mod:`cosim.numerics.fmi_calls` (nanoseconds beyond the FMU's work).
 """
 from __future__ import annotations
 
-import shutil
+import ctypes
 import os
-import tempfile
+import shutil
 from ctypes import byref
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Iterable, Mapping, Sequence
 
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
 from cosim.core.errors import CosimError
+from cosim.fmi import archive
+from cosim.fmi.functions import C_NAMES, FN_SLOTS, version_code
 
 
 # fmpy's native logger proxy (which formats FMI 2 variadic messages) keeps one Python logger
@@ -100,8 +110,7 @@ class FMUInstance:
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.messages: list[str] = []
-        self._tmp = tempfile.mkdtemp(prefix="cosim-fmu-run-")
-        self._dir = extract(str(self.path), unzipdir=self._tmp)
+        self._tmp = self._dir = str(archive.extract(self.path, prefix="cosim-fmu-run-"))
         self._fmu = None
         self._anchor(float(start_time))
         self._logging = logging
@@ -259,6 +268,32 @@ class FMUInstance:
         name = "deSerializeFMUstate" if self.fmi_version == "2.0" else "deserializeFMUState"
         return (self._call(name, data), time)
 
+    # -- the FMU's own C functions -----------------------------------------------------
+    @property
+    def version(self) -> int:
+        """The version code (:data:`cosim.fmi.functions.FMI2` or ``FMI3``)."""
+        return version_code(self.fmi_version)
+
+    @property
+    def address(self) -> int:
+        """The instance pointer (``fmi2Component`` / ``fmi3Instance``) as an integer."""
+        handle = self._fmu.component
+        return int(handle.value if hasattr(handle, "value") else handle)
+
+    def function_addresses(self) -> np.ndarray:
+        """The addresses of the C functions of the slots of :mod:`cosim.fmi.functions`
+        (``int64[FN_SLOTS]``; 0 for a function the binary does not export)."""
+        fn = np.zeros(FN_SLOTS, dtype=np.int64)
+        for k, name in enumerate(C_NAMES[self.version]):
+            f = getattr(self._fmu.dll, name, None)
+            if f is not None:
+                fn[k] = ctypes.cast(f, ctypes.c_void_p).value
+        return fn
+
+    def stepper(self, inputs: Sequence[str], outputs: Sequence[str]) -> "Stepper":
+        """A :class:`Stepper` of this instance for the real ``inputs`` and ``outputs``."""
+        return Stepper(self, inputs, outputs)
+
     # -- end ---------------------------------------------------------------------------
     def close(self) -> None:
         """Terminate and free the instance and remove its extracted files."""
@@ -282,3 +317,92 @@ class FMUInstance:
     def raw(self):
         """The underlying fmpy object (for calls this layer does not wrap)."""
         return self._fmu
+
+
+class Stepper:
+    """Set real inputs, do one step, get real outputs through the FMU's C functions
+    (``fmi2SetReal``, ``fmi2DoStep``, ``fmi2GetReal`` or their FMI 3.0 equivalents) with
+    preallocated ctypes buffers: about 1-2 us per step where fmpy's wrappers take ~20 us.
+
+    Any status other than OK (and an FMI 3.0 step that returns early or asks to terminate)
+    raises :class:`FMUError` with the FMU's last messages. The step's start time is the
+    caller's (``t``): a stepper does not move :attr:`FMUInstance.time`.
+    """
+
+    def __init__(self, instance: FMUInstance, inputs: Sequence[str], outputs: Sequence[str]):
+        self.instance = instance
+        self._c = ctypes.c_void_p(instance.address)
+        fmi3 = instance.fmi_version != "2.0"
+        self._fmi3 = fmi3
+        fn = instance.function_addresses()
+        names = C_NAMES[instance.version]
+        for k in range(3):
+            if fn[k] == 0:
+                raise FMUError(names[k], [f"the binary does not export {names[k]}"])
+        vp, u32p, dp, sz = ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint32), \
+            ctypes.POINTER(ctypes.c_double), ctypes.c_size_t
+        if fmi3:
+            bp = ctypes.POINTER(ctypes.c_bool)
+            rw = ctypes.CFUNCTYPE(ctypes.c_int, vp, u32p, sz, dp, sz)
+            do = ctypes.CFUNCTYPE(ctypes.c_int, vp, ctypes.c_double, ctypes.c_double,
+                                  ctypes.c_bool, bp, bp, bp, dp)
+        else:
+            rw = ctypes.CFUNCTYPE(ctypes.c_int, vp, u32p, sz, dp)
+            do = ctypes.CFUNCTYPE(ctypes.c_int, vp, ctypes.c_double, ctypes.c_double,
+                                  ctypes.c_int)
+        self._set, self._get = rw(int(fn[0])), rw(int(fn[1]))
+        self._do = do(int(fn[2]))
+        self._names = names
+        self.n_in, self.n_out = len(inputs), len(outputs)
+        self._vr_in = (ctypes.c_uint32 * max(1, self.n_in))(*instance._vrs(inputs))
+        self._val_in = (ctypes.c_double * max(1, self.n_in))()
+        self._vr_out = (ctypes.c_uint32 * max(1, self.n_out))(*instance._vrs(outputs))
+        self._val_out = (ctypes.c_double * max(1, self.n_out))()
+        self._out = np.frombuffer(self._val_out, dtype=np.float64)[:self.n_out]
+        if fmi3:
+            # eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime
+            self._flags = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool())
+            self._last = ctypes.c_double()
+            self._fargs = tuple(ctypes.byref(f) for f in self._flags) + (ctypes.byref(self._last),)
+
+    def _fail(self, call: str):
+        return FMUError(call, self.instance.messages[-3:])
+
+    def outputs(self) -> np.ndarray:
+        """The outputs' current values (a new array)."""
+        if self._fmi3:
+            st = self._get(self._c, self._vr_out, self.n_out, self._val_out, self.n_out)
+        else:
+            st = self._get(self._c, self._vr_out, self.n_out, self._val_out)
+        if st != 0:
+            raise self._fail(self._names[1])
+        return self._out.copy()
+
+    def set_inputs(self, values: Sequence[float]) -> None:
+        """Set the inputs (in the order given to the stepper)."""
+        for k in range(self.n_in):
+            self._val_in[k] = values[k]
+        if self._fmi3:
+            st = self._set(self._c, self._vr_in, self.n_in, self._val_in, self.n_in)
+        else:
+            st = self._set(self._c, self._vr_in, self.n_in, self._val_in)
+        if st != 0:
+            raise self._fail(self._names[0])
+
+    def do_step(self, t: float, h: float) -> None:
+        """One communication step of size ``h`` [s] from ``t`` [s]."""
+        if self._fmi3:
+            st = self._do(self._c, t, h, True, *self._fargs)
+            if st == 0 and (self._flags[1].value or self._flags[2].value):
+                raise FMUError(self._names[2], self.instance.messages[-3:] or [
+                    "the FMU ended the step early or asked to terminate"])
+        else:
+            st = self._do(self._c, t, h, 1)
+        if st != 0:
+            raise self._fail(self._names[2])
+
+    def __call__(self, values: Sequence[float], t: float, h: float) -> np.ndarray:
+        """Set the inputs to ``values``, step from ``t`` by ``h``, return the outputs."""
+        self.set_inputs(values)
+        self.do_step(t, h)
+        return self.outputs()

@@ -62,14 +62,20 @@ def fmu_name(model: str) -> str:
     return model.replace(".", "_") + ".fmu"
 
 
-def fmu_file(model: str, fmi_version: str = "2.0", folder: Path | None = None) -> Path:
-    """The built FMU of one of cosim's models: ``<folder>/fmi2/<id>.fmu`` (or ``fmi3/``), in
-    :func:`fmus` unless another build ``folder`` is named. :class:`InputError` if it is not
-    built (naming the models that are)."""
+def fmu_location(model: str, fmi_version: str = "2.0", folder: Path | None = None) -> Path:
+    """Where a model's FMU is (or a build writes it): ``<folder>/fmi2/<id>.fmu`` or
+    ``fmi3/``, in :func:`fmus` unless another build ``folder`` is named."""
     if fmi_version not in FMI_VERSIONS:
         raise ValueError(f"fmi_version must be one of {FMI_VERSIONS}, not {fmi_version!r}")
-    sub = (Path(folder) if folder is not None else fmus()) / f"fmi{fmi_version[0]}"
-    path = sub / fmu_name(model)
+    return (Path(folder) if folder is not None else fmus()) / f"fmi{fmi_version[0]}" \
+        / fmu_name(model)
+
+
+def fmu_file(model: str, fmi_version: str = "2.0", folder: Path | None = None) -> Path:
+    """The built FMU of one of cosim's models (:func:`fmu_location`); :class:`InputError` if
+    it is not built (naming the models that are)."""
+    path = fmu_location(model, fmi_version, folder)
+    sub = path.parent
     if not path.is_file():
         known = sorted(p.stem.replace("_", ".") for p in sub.glob("*.fmu"))
         raise InputError(f"the FMU of {model} is not built ({path} is missing)", key="fmu",

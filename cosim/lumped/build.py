@@ -169,7 +169,7 @@ def build_fmu(model: LumpedModel, fmi_version: str, out_dir: Path, tools: dict[s
         files["documentation/index.html"] = page
         if fmi_version == "2.0":
             files["documentation/_main.html"] = page  # the FMI 2.0 entry point
-    path = out_dir / f"fmi{fmi_version[0]}" / f"{ident}.fmu"
+    path = resources.fmu_location(model.class_name, fmi_version, out_dir)
     package.write_fmu(path, files)
     return path
 

@@ -126,7 +126,7 @@ class PortData(NamedTuple):
     comp_ptr      int64[nc + 1]       the port ends of component c: comp_end[comp_ptr[c]:comp_ptr[c+1]]
     comp_end      int64[np_]
     comp_version  int64[nc]           2 or 3 (FMI version)
-    comp_fn       int64[nc, 6]        FMI function addresses (cosim.numerics.fmi_calls.FN_*)
+    comp_fn       int64[nc, 6]        FMI function addresses (slots cosim.fmi.functions.FN_*)
     comp_inst     int64[nc]           instance pointers
     comp_state    int64[nc, 2]        FMU-state handles: 0 trial rollback, 1 chunk snapshot
     comp_deriv    int64[nc]           1 if the FMU provides directional derivatives

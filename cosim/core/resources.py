@@ -8,6 +8,10 @@ folders there, unchanged: ``cosim/_shipped/fmus/fmi2/...``). Every other module 
 so that both layouts work the same; relative paths between the folders (the FMU manifest's
 ``modelica/...`` sources) hold in both, from :func:`root`.
 
+One model's FMU is :func:`fmu_file` (``fmus/fmi2/Cosim_Organs_Liver.fmu`` for
+``Cosim.Organs.Liver``; :func:`fmu_location` where a build writes it), the one rule for an
+FMU's path.
+
 An installed package is read-only for cosim: :func:`fmu_build_folder` gives ``cosim build-fmus``
 its default folder in a checkout only.
 """

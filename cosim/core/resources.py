@@ -8,6 +8,10 @@ folders there, unchanged: ``cosim/_shipped/fmus/fmi2/...``). Every other module 
 so that both layouts work the same; relative paths between the folders (the FMU manifest's
 ``modelica/...`` sources) hold in both, from :func:`root`.
 
+One model's FMU is :func:`fmu_file` (``fmus/fmi2/Cosim_Organs_Liver.fmu`` for
+``Cosim.Organs.Liver``; :func:`fmu_location` where a build writes it), the one rule for an
+FMU's path.
+
 An installed package is read-only for cosim: :func:`fmu_build_folder` gives ``cosim build-fmus``
 its default folder in a checkout only.
 """
@@ -48,8 +52,40 @@ def folder(name: str) -> Path:
 
 
 def fmus() -> Path:
-    """cosim's FMUs (``fmi2/``, ``fmi3/``, ``manifest.json``)."""
+    """cosim's FMUs (``fmi2/``, ``fmi3/``, ``manifest.json``); one model's is
+    :func:`fmu_file`."""
     return folder("fmus")
+
+
+FMI_VERSIONS = ("2.0", "3.0")
+
+
+def fmu_name(model: str) -> str:
+    """The file name of a model's FMU: the class name with ``_`` for ``.``
+    (``Cosim.Organs.Liver`` -> ``Cosim_Organs_Liver.fmu``)."""
+    return model.replace(".", "_") + ".fmu"
+
+
+def fmu_location(model: str, fmi_version: str = "2.0", folder: Path | None = None) -> Path:
+    """Where a model's FMU is (or a build writes it): ``<folder>/fmi2/<id>.fmu`` or
+    ``fmi3/``, in :func:`fmus` unless another build ``folder`` is named."""
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"fmi_version must be one of {FMI_VERSIONS}, not {fmi_version!r}")
+    return (Path(folder) if folder is not None else fmus()) / f"fmi{fmi_version[0]}" \
+        / fmu_name(model)
+
+
+def fmu_file(model: str, fmi_version: str = "2.0", folder: Path | None = None) -> Path:
+    """The built FMU of one of cosim's models (:func:`fmu_location`); :class:`InputError` if
+    it is not built (naming the models that are)."""
+    path = fmu_location(model, fmi_version, folder)
+    sub = path.parent
+    if not path.is_file():
+        known = sorted(p.stem.replace("_", ".") for p in sub.glob("*.fmu"))
+        raise InputError(f"the FMU of {model} is not built ({path} is missing)", key="fmu",
+                         value=model, allowed=("one of " + ", ".join(known)) if known else
+                         "run `cosim build-fmus` first")
+    return path
 
 
 def modelica() -> Path:

@@ -20,7 +20,7 @@ from cosim.clinical.config import Config
 from cosim.clinical.liver import fmu_path, liver_parameters
 from cosim.clinical.ssp import INPUTS, SET_NAME, export_liver, identifier, liver_values
 from cosim.lumped import parameter_sets
-from cosim.lumped.runner import FMUInstance
+from cosim.fmi.instance import FMUInstance
 
 CHAIN = {"R_ha": 7.2e9, "R_pv": 6.1e7, "R_l": 1.15e7, "P_t": 520.0, "P_a": 12500.0}
 OUTPUTS = ("Q_a", "Q_pv", "Q_v", "P_t_1", "P_t_2", "P_t_3")

@@ -10,7 +10,8 @@ networks to their periodic state (best of 2; adan56 once).
 
 import sys
 
-from benchmarks.solver import REPO, ns_per_cell_step, to_periodic_state
+from benchmarks.solver import ns_per_cell_step, to_periodic_state
+from cosim.core import resources
 
 
 def main(tag: str, cases: list[str]) -> None:
@@ -19,7 +20,7 @@ def main(tag: str, cases: list[str]) -> None:
         steps = 20000 if n == 150 else 2000
         print(f"{tag} kinetic_order{order}_{n}_cells: "
               f"{ns_per_cell_step(n, order, steps, 5):.1f} ns/cell-step", flush=True)
-    models = REPO / "scenarios" / "openbf" / "boileau2015"
+    models = resources.scenarios() / "openbf" / "boileau2015"
     for case in cases:
         runs = 1 if case == "adan56" else 2
         wall = min(to_periodic_state(models / case / f"{case}.yaml")[0] for _ in range(runs))

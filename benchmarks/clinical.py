@@ -22,14 +22,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from cosim.core import resources
 from benchmarks.report import figure
 from cosim.clinical import cohort as coh
 from cosim.clinical.config import Config
 from cosim.clinical.runner import run_cohort
 
-REPO = Path(__file__).resolve().parents[1]
-BUNDLED = REPO / "data" / "cohort" / "synthetic_cohort.csv"
-FORWARD_MODEL = REPO / "data" / "cohort" / "physiological_cohort.csv"
+BUNDLED = resources.data() / "cohort" / "synthetic_cohort.csv"
+FORWARD_MODEL = resources.data() / "cohort" / "physiological_cohort.csv"
 
 
 def _subset(c, n):

@@ -24,10 +24,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+from cosim.core import resources
 from benchmarks.report import figure
 
-REPO = Path(__file__).resolve().parent.parent
-LOOP = REPO / "scenarios" / "closed_loop"
+LOOP = resources.scenarios() / "closed_loop"
 
 
 def open_loop_scenario(folder: Path) -> Path:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.core import resources
 from benchmarks.calibrator import REFERENCE_NS, calibrator_ns
 from benchmarks.report import figure
 from cosim.model.boundary_conditions import RCR, Flow, PeriodicTable
@@ -34,7 +35,6 @@ from cosim.model.vessel import Vessel
 from cosim.solve.threads import max_threads
 
 BLOOD = Blood(rho=1060.0, mu=0.004)
-REPO = Path(__file__).resolve().parent.parent
 
 
 def _systolic_inflow(period=1.0, q_max=1.2e-4, t_sys=0.3):
@@ -167,7 +167,7 @@ def main(quick: bool = False) -> int:
             figure(f"kinetic_order{order}_{cells}_cells", ns_per_cell_step(cells, order, n, rep),
                    "ns/cell-step", ".1f")
     figure("cardiac_cycle_150_cells_rcr_dt1e-4", cardiac_cycle_seconds(rep), "s", ".4f")
-    models = REPO / "scenarios" / "openbf" / "boileau2015"
+    models = resources.scenarios() / "openbf" / "boileau2015"
     cases = ["cca", "ibif"] + ([] if quick else ["adan56"])
     for case in cases:
         wall, cycles, cells = to_periodic_state(models / case / f"{case}.yaml")

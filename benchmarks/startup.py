@@ -31,10 +31,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from cosim.core import resources
 from benchmarks.report import figure
 
-REPO = Path(__file__).resolve().parent.parent
-CCA = REPO / "scenarios" / "openbf" / "boileau2015" / "cca" / "cca.yaml"
+CCA = resources.scenarios() / "openbf" / "boileau2015" / "cca" / "cca.yaml"
 
 
 def _process(args: list[str]) -> tuple[float, float]:

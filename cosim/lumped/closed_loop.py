@@ -45,6 +45,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
+from cosim.core import resources
 from cosim.fmi.instance import FMUInstance
 
 MMHG = 133.322387415  # Pa
@@ -470,7 +471,7 @@ def simulate_fmus(loop: Loop, fmu_dir: Path, fmi_version: str, h: float, t_end: 
             for v in m.states:
                 if f"{v.name}_0" in params:  # not the port volumes, which start at 0
                     params[f"{v.name}_0"] = x0[f"{c}.{v.name}"]
-            path = Path(fmu_dir) / f"fmi{fmi_version[0]}" / (cls.replace(".", "_") + ".fmu")
+            path = resources.fmu_file(cls, fmi_version, Path(fmu_dir))
             inst[c] = FMUInstance(path, parameters=params, inputs=input_values(c))
         out_names = {c: sorted({pp.volume for pp in loop.pressure_ports if pp.component == c}
                                | {b.down.pressure for b in loop.branches

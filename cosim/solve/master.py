@@ -407,7 +407,7 @@ def sample_components_now(solver) -> np.ndarray:
 
 class PythonMaster:
     """The readable twin of the compiled lockstep loop: one step at a time in plain Python,
-    the FMUs called through fmpy (:class:`cosim.lumped.runner.FMUInstance`), the same
+    the FMUs called through fmpy (:class:`cosim.fmi.instance.FMUInstance`), the same
     exchange as :mod:`cosim.numerics.ports` written out. The vessels' right-hand sides are the
     compiled ones (their own twin is :mod:`cosim.numerics.kinetic_reference`). Slow; a test
     oracle, not a production path.

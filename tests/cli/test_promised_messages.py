@@ -8,12 +8,15 @@ import zipfile
 
 import numpy as np
 import pytest
+
 import yaml
+
+from cosim.core import resources
 
 from cli_helpers import REPO, TINY, summary, tiny, write_scenario
 
 COHORT = REPO / "data" / "cohort" / "synthetic_cohort.csv"
-RCR_FMU = REPO / "fmus" / "fmi2" / "Cosim_Terminals_RCR.fmu"
+RCR_FMU = resources.fmu_file("Cosim.Terminals.RCR")
 
 
 def _option_error(capsys, *args) -> str:

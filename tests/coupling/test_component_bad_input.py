@@ -4,19 +4,19 @@ until then kept)."""
 
 import shutil
 import zipfile
-from pathlib import Path
 
 import pytest
 
-from cosim.io import loader
+from cosim.core import resources
 from cosim.core.errors import InputError
+from cosim.io import loader
 from cosim.solve.master import ComponentError
 from cosim.solve.observers import Probe, StopAtTime
 from cosim.solve.run_loop import run
 
-from coupling_helpers import REPO, build_pythonfmu, cca_solver, rcr_port
+from coupling_helpers import build_pythonfmu, cca_solver, rcr_port
 
-RCR_FMU = REPO / "fmus" / "fmi2" / "Cosim_Terminals_RCR.fmu"
+RCR_FMU = resources.fmu_file("Cosim.Terminals.RCR")
 
 BASE = """
 name: hepatic artery into a component

@@ -110,6 +110,12 @@ def _run(args, interrupts: Interrupts, solvers: list) -> int:
             raise Interrupted(interrupts.signum)
         scen, solver, probes = _prepare(args, folder, say, extra)
         solvers.append(solver)
+        # still inside this try: a signal here (loading the CSV formatter of the stream takes
+        # a while on a busy machine) is an interrupt before the first step, with its summary
+        from cosim.io.results import HistoryStream, write_result
+        from cosim.solve.run_loop import run
+        t_prepared = time.perf_counter()
+        stream = HistoryStream(folder)      # histories to disk as the run goes: a stop writes fast
     except InputError as err:
         stopped_before_start("input_error", err, 2)
         raise
@@ -119,10 +125,6 @@ def _run(args, interrupts: Interrupts, solvers: list) -> int:
     except Interrupted as err:
         print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
         return stopped_before_start("interrupted", err, err.exit_code)
-    from cosim.io.results import HistoryStream, write_result
-    from cosim.solve.run_loop import run
-    t_prepared = time.perf_counter()
-    stream = HistoryStream(folder)      # histories to disk as the run goes: a stop writes fast
     try:
         with interrupts.deferred(), _located(scen):
             result = run(solver, probes=probes, stop=scen.stop,

@@ -3,18 +3,37 @@
 While :class:`Interrupts` is installed, a signal is only noted while a run is stepping (the run
 loop asks :meth:`Interrupts.pending` between chunks, well within a second, and returns its
 samples so far); at any other moment (reading the scenario, the first compile, building the
-solver) it raises :class:`Interrupted` at once. Exit status ``128 + signal number``: 130 for
-SIGINT, 143 for SIGTERM.
+solver) it raises :class:`Interrupted` at once -- except inside an import: an exception raised
+in the middle of a module's import leaves it half-initialised (numpy, yaml: "cannot load module
+more than once per process" at the next import, a traceback instead of the summary), so there
+the signal is noted and delivered again every :data:`RETRY_S` seconds until the import is done.
+Exit status ``128 + signal number``: 130 for SIGINT, 143 for SIGTERM.
 """
 
 from __future__ import annotations
 
+import _thread
 import contextlib
 import signal
+import threading
 
 from cosim.core.errors import CosimError
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+RETRY_S = 0.02
+"""Seconds between two deliveries of a signal that arrived during an import."""
+
+_IMPORTLIB = "<frozen importlib._bootstrap"
+
+
+def _importing(frame) -> bool:
+    """A module is being imported in the main thread at ``frame`` (an importlib frame below)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith(_IMPORTLIB):
+            return True
+        frame = frame.f_back
+    return False
 
 
 def signal_name(signum: int) -> str:
@@ -43,8 +62,18 @@ class Interrupts:
 
     def _handle(self, signum, frame):
         self.signum = signum
-        if not self._deferred:
-            raise Interrupted(signum)
+        if self._deferred:
+            return
+        if _importing(frame):       # not now: again once the import is done (module doc)
+            timer = threading.Timer(RETRY_S, self._redeliver, (signum,))
+            timer.daemon = True
+            timer.start()
+            return
+        raise Interrupted(signum)
+
+    def _redeliver(self, signum):
+        if signal.getsignal(signum) == self._handle:    # (still installed)
+            _thread.interrupt_main(signum)
 
     def pending(self) -> str | None:
         """The name of the signal received, if any ("SIGINT", "SIGTERM")."""

@@ -6,6 +6,9 @@ data enters (scenario files) or leaves (reports).
 The public API, flat::
 
     import cosim
+    outcome = cosim.run_scenario("scenarios/single_artery_cca.yaml", "out/cca")  # = cosim run
+
+    # or step by step
     scen = cosim.load("scenarios/paper_abdominal_aorta_liver.yaml")
     result = cosim.run(scen.solver(), probes=scen.probes(), stop=scen.stop,
                        sample_interval=scen.sample_interval, period=scen.period)
@@ -36,6 +39,9 @@ _API = {
     "StopAfterCycles": "cosim.solve.observers", "PeriodicState": "cosim.solve.observers",
     # files
     "load": "cosim.io.loader", "write_result": "cosim.io.results",
+    "Scenario": "cosim.io.scenario_protocol",
+    # a scenario file run into a folder (what `cosim run` does)
+    "run_scenario": "cosim.app.run_scenario", "RunOutcome": "cosim.app.run_scenario",
     # errors
     "CosimError": "cosim.core.errors", "InputError": "cosim.core.errors",
     "NumericalError": "cosim.core.errors", "ComponentError": "cosim.solve.master",

@@ -29,18 +29,13 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import contextlib  # noqa: E402
 import sys  # noqa: E402
-import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from cosim.core.version import __version__  # noqa: E402
-from cosim.core.errors import CosimError, InputError, NumericalError  # noqa: E402
+from cosim.core.errors import CosimError, InputError  # noqa: E402
 from cosim.app.interrupts import Interrupted, Interrupts, signal_name  # noqa: E402
-from cosim.app.progress import heartbeat  # noqa: E402
 
-
-EXIT = {"ok": 0, "failed": 1, "input_error": 2, "no_periodic_state": 3}
 
 OUTPUT_RULE = """\
 output folder: DIR is created if missing; cosim writes only its own files there (listed in
@@ -58,248 +53,45 @@ def _progress(info: dict):
 
 
 def cmd_run(args) -> int:
+    """`cosim run`: :func:`cosim.app.run_scenario.run_scenario` with the signals installed and
+    its outcome printed."""
+    from cosim.app.run_scenario import run_scenario   # (function-level: start-up)
     interrupts = Interrupts()
-    solvers: list = []
-    with interrupts.installed():
-        try:
-            return _run(args, interrupts, solvers)
-        finally:
-            with interrupts.deferred(raise_pending=False):
-                if solvers:     # the FMUs freed at once, their files removed in parallel
-                    from cosim.solve.run_loop import release_components  # loaded: run done
-                    release_components(solvers[0])
-
-
-def _run(args, interrupts: Interrupts, solvers: list) -> int:
-    from cosim.io.output_folder import OutputFolder
 
     def say(msg: str):
         if not args.quiet:
             print(msg, file=sys.stderr, flush=True)
 
-    wall0 = time.perf_counter()
-    scenario = Path(args.scenario)
-    with interrupts.deferred(raise_pending=False):     # a signal now is seen just below
-        folder = OutputFolder.prepare(args.out, scenario=scenario, force=args.force)
-    extra = {"scenario": str(scenario)}
+    def tell(msg: str):
+        print(msg, file=sys.stderr, flush=True)
 
-    def stopped_before_start(status: str, err: Exception, code: int) -> int:
-        with interrupts.deferred(raise_pending=False):
-            from cosim.io.results import write_summary_only
-            from cosim.solve.run_loop import _versions
-        summary = {"status": status, "error": str(err), "exit_code": code,
-                   "stop_reason": str(err) if status == "interrupted" else status.replace("_", " "),
-                   "wall_time_s": time.perf_counter() - wall0, "versions": _versions(), **extra}
-        if getattr(err, "key", None) == "--out":     # the folder itself was refused
-            return code
-        if status == "input_error" and folder.earlier_results:
-            # a typo in the scenario must not cost the results of the last good run
-            print(f"cosim: the results of the earlier run in {folder.given} are kept "
-                  "(no summary.json for this refused run)", file=sys.stderr)
-            return code
-        try:
-            with interrupts.deferred(raise_pending=False):
-                write_summary_only(folder, summary)
-        except (InputError, OSError) as werr:
-            print(f"cosim: no summary.json written: {werr}", file=sys.stderr)
+    with interrupts.installed():
+        outcome = run_scenario(args.scenario, args.out, threads=args.threads,
+                               terminals=args.terminals, plots=not args.no_plots,
+                               force=args.force, limits=not args.no_limits,
+                               progress=None if args.quiet else _progress, say=say, tell=tell,
+                               interrupts=interrupts)
+    given, code = outcome.folder, outcome.exit_code
+    if outcome.interrupted_during in ("writing the results", "drawing waveforms.png"):
+        print(f"cosim: interrupted by {signal_name(code - 128)} while "
+              f"{outcome.interrupted_during}; the data files are in {given}/ (exit {code})",
+              file=sys.stderr)
         return code
-
-    try:
-        say(f"cosim {__version__}: {scenario}")
-        if interrupts.signum is not None:
-            raise Interrupted(interrupts.signum)
-        scen, solver, probes = _prepare(args, folder, say, extra)
-        solvers.append(solver)
-        # still inside this try: a signal here (loading the CSV formatter of the stream takes
-        # a while on a busy machine) is an interrupt before the first step, with its summary
-        from cosim.io.results import HistoryStream, write_result
-        from cosim.solve.run_loop import run
-        t_prepared = time.perf_counter()
-        stream = HistoryStream(folder)      # histories to disk as the run goes: a stop writes fast
-    except InputError as err:
-        stopped_before_start("input_error", err, 2)
-        raise
-    except NumericalError as err:   # e.g. a fixed dt above the CFL limit at the start
-        stopped_before_start("failed", err, 1)
-        raise
-    except Interrupted as err:
-        print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
-        return stopped_before_start("interrupted", err, err.exit_code)
-    try:
-        with interrupts.deferred(), _located(scen):
-            result = run(solver, probes=probes, stop=scen.stop,
-                         sample_interval=scen.sample_interval, period=scen.period,
-                         progress=None if args.quiet else _progress, progress_every=2.0,
-                         should_stop=interrupts.pending, spill_dir=folder.path,
-                         recorded=stream)
-    except InputError as err:     # refused when the run starts (an FMU's instantiation,
-        folder.discard_temporaries()                  # a parameter the FMU rejects)
-        stopped_before_start("input_error", err, 2)
-        raise
-    except NumericalError as err:
-        partial = getattr(err, "partial", None)
-        if partial is not None:
-            with interrupts.deferred(raise_pending=False):
-                _written(write_result, partial, folder, plots=False, stream=stream,
-                         extra_summary={**extra, "exit_code": 1})
-            print(f"cosim: the samples recorded until the failure are in {folder.given}/",
-                  file=sys.stderr)
-        else:
-            stopped_before_start("failed", err, 1)
-        raise
-    except Interrupted as err:      # arrived between the preparation and the first chunk
-        print(f"cosim: {err} before the first step; nothing computed", file=sys.stderr)
-        return stopped_before_start("interrupted", err, err.exit_code)
-    except BaseException:           # a bug: no temporary file of the stream stays behind
-        folder.discard_temporaries()
-        raise
-    phases = {"prepare": t_prepared - wall0, **result.extra.get("phases_wall_s", {}),
-              "run": result.wall_time}
-    extra["phases_wall_s"] = phases
-    code = interrupts.exit_code if result.status == "interrupted" else EXIT[result.status]
-    after = []
-    if result.status in ("ok", "no_periodic_state"):     # pressures, areas, velocities
-        from cosim.io.limits import result_warnings  # (function-level: start-up, as above)
-        after = result_warnings(result)
-        extra["warnings"] = extra.get("warnings", []) + after
-    plots = scen.plots and not args.no_plots and result.status != "interrupted"
-    try:
-        written = _written(_write_interruptible, result, folder, interrupts=interrupts,
-                           plots=plots, stream=stream,
-                           extra_summary={**extra, "exit_code": code})
-    except Interrupted as err:      # while writing or drawing: the data files are kept
-        print(f"cosim: {err} while {getattr(err, 'during', 'writing')}; the data files are in "
-              f"{folder.given}/ (exit {err.exit_code})", file=sys.stderr)
-        return err.exit_code
-    if result.status == "interrupted":
-        print(f"cosim: {result.stop.reason}; the samples so far are in {folder.given}/ "
+    if outcome.interrupted_during == "the run":
+        print(f"cosim: {outcome.stop_reason}; the samples so far are in {given}/ "
               f"(exit {code})", file=sys.stderr)
         return code
+    if outcome.interrupted_during == "the start":
+        return code
+    result = outcome.result
     say(f"{result.stop.reason}; wall time {result.wall_time:.2f} s")
-    for w in after:
+    for w in outcome.result_warnings:
         print(f"cosim: warning: {w}", file=sys.stderr, flush=True)
-    say(f"wrote {len(written)} files to {folder.given}/")
+    say(f"wrote {len(outcome.files)} files to {given}/")
     if code == 3:
         print(f"cosim: {result.stop.reason}: the last cycle is not periodic to the requested "
               "tolerance (exit 3)", file=sys.stderr)
     return code
-
-
-def _write_interruptible(result, folder, *, interrupts: Interrupts, plots: bool, **kw):
-    """The data files and summary.json (a signal meanwhile waits), then waveforms.png, which
-    a signal stops at once. A signal after the run ended (while writing or drawing) is
-    honoured too: summary.json then says ``interrupted`` and :class:`Interrupted` is raised;
-    the data files stay."""
-    from cosim.io.results import amend_summary, write_plot, write_result  # (start-up)
-    with interrupts.deferred(raise_pending=False):
-        written = write_result(result, folder, plots=False, **kw)
-    if result.status == "interrupted":
-        return written
-    what = "writing the results"
-    try:
-        if interrupts.signum is not None:
-            raise Interrupted(interrupts.signum)
-        if plots and result.series.n > 1:
-            what = "drawing waveforms.png"
-            written += write_plot(result, folder)
-        with interrupts.deferred(raise_pending=False):
-            if interrupts.signum is not None:   # arrived as the last file was committed
-                raise Interrupted(interrupts.signum)
-    except Interrupted as err:
-        with interrupts.deferred(raise_pending=False):
-            amend_summary(folder, {"status": "interrupted", "exit_code": err.exit_code,
-                                   "interrupted_by": signal_name(err.signum),
-                                   "stop_reason": f"{result.stop.reason}; {err} while "
-                                                  f"{what}" + (" (no plot)" if plots else "")})
-        err.during = what
-        raise
-    return written
-
-
-def _written(writer, result, folder, **kw):
-    """The files written, or an InputError naming the folder (a full disk, a folder removed
-    during the run)."""
-    try:
-        return writer(result, folder, **kw)
-    except OSError as err:
-        raise InputError(f"cannot write the results: {err.strerror or err}", source=folder.given,
-                         key="--out", allowed="a writable folder with free space") from None
-    finally:
-        result.series.close()
-
-
-def _prepare(args, folder, say, extra: dict):
-    """Scenario, solver and probes of a run, with its checks: names in the output folder,
-    warnings, the first compile, the memory and cost limits."""
-    from cosim.app import warmup
-    from cosim.io import loader
-    from cosim.io import limits as lim
-    from cosim.io.results import run_file_names
-
-    with heartbeat(say, f"reading {args.scenario}", every=5.0):    # a large network: minutes
-        scen = loader.load(args.scenario, limits=not args.no_limits)
-    extra.update({"scenario_name": scen.name, "initial_state": scen.initial_state,
-                  "notes": scen.notes, "warnings": list(getattr(scen, "warnings", []))
-                  + lim.flow_warnings(scen.network, scen.period,
-                                      "cosim" if hasattr(scen, "size_keys") else "openbf")})
-    from cosim.model.components.library import check_terminal_fmus, terminal_names
-    components = list(getattr(scen, "components", {}))
-    if (args.terminals or scen.default_terminals) == "fmu":
-        components += terminal_names(scen.network)
-        with _located(scen):          # a missing FMU is an input error: before the compile
-            check_terminal_fmus(scen.network)
-    folder.refuse_clashes(run_file_names([v.name for v in scen.vessels],
-                                         [p.name for p in scen.probes()], components,
-                                         source=str(scen.path)))
-    for w in extra["warnings"]:
-        print(f"cosim: warning: {w}", file=sys.stderr, flush=True)
-    net = scen.network
-    say(f"{scen.name}: {len(net.vessels)} vessel(s), {len(net.junctions)} junction(s), "
-        f"{sum(v.n_cells for v in net.vessels)} cells")
-    limits = not args.no_limits and getattr(scen, "limits", True)
-    if hasattr(scen, "size_keys"):
-        time_key, cell_keys = scen.size_keys()
-    else:   # openBF files
-        time_key = "solver.cycles"
-        cell_keys = [f"network[{v.name}].L" for v in scen.vessels]
-    biggest = max(range(len(scen.vessels)), key=lambda i: scen.vessels[i].n_cells)
-    keys = {"limits": limits, "source": str(scen.path), "time_key": time_key,
-            "cell_key": cell_keys[biggest]}
-    # a run far too large is refused before its solver is built (seconds for a large grid)
-    early = lim.rest_estimate(scen.vessels, scen.blood.rho, scen.stop, scen.sample_interval,
-                          len(scen.probes()))
-    if early["cell_steps"] > 1.2 * lim.MAX_CELL_STEPS:
-        extra["estimate"] = early
-        lim.check_cost(early, **keys)
-    if not warmup.cache_is_warm():
-        say(f"cosim: {warmup.COMPILE_NOTE}")
-        with heartbeat(say, "compiling", every=10.0):
-            took = warmup.warm_up()
-        say(f"cosim: kernels compiled in {took:.1f} s")
-    with _located(scen), heartbeat(say, "building the solver and its initial state",
-                                    every=5.0):
-        solver = scen.solver(terminals=args.terminals, threads=args.threads)
-        probes = scen.probes()
-    extra.update({"notes": scen.notes, "terminals": scen.terminals, "threads": solver.threads})
-    for note in scen.notes:
-        say(f"note: {note}")
-    est = lim.estimate(solver, scen.stop, scen.sample_interval, len(probes))
-    extra["estimate"] = est
-    lim.check_cost(est, **keys)
-    say(f"order {solver.order}, dt = {solver.dt:.3g} s: about {est['steps']:.3g} steps to "
-        f"t = {est['t_end_s']:.4g} s (at most)")
-    return scen, solver, probes
-
-
-@contextlib.contextmanager
-def _located(scen):
-    """Name the scenario file in input errors raised below the scenario layer."""
-    try:
-        yield
-    except InputError as err:
-        if err.source:
-            raise
-        raise InputError(str(err), source=str(scen.path)) from None
 
 
 def cmd_build_fmus(args) -> int:

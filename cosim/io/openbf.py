@@ -65,6 +65,7 @@ from cosim.solve.solver import CFL_LIMIT, NetworkSolver
 from cosim.model.vessel import Vessel
 from cosim.io.scenario import start, terminal_network
 from cosim.io.yaml_file import read_yaml
+from cosim.io.scenario_protocol import located_in
 
 TOP_KEYS = {"project_name", "inlet_file", "write_results", "blood", "solver", "network",
             "output_directory"}
@@ -83,7 +84,12 @@ def is_openbf(data) -> bool:
 
 
 class OpenBFScenario:
-    """An openBF network file, validated and translated into cosim's descriptions."""
+    """An openBF network file, validated and translated into cosim's descriptions (the
+    protocol :class:`cosim.io.scenario_protocol.Scenario`)."""
+
+    format = "openbf"
+    components: dict = {}       # an openBF file places no 0-D component of its own
+    limits = True               # (openBF has no key that lifts them: --no-limits does)
 
     def __init__(self, data: dict, path: Path):
         self.path, self.base = path, path.parent
@@ -341,6 +347,14 @@ class OpenBFScenario:
 
     def probes(self) -> list[Probe]:
         return standard_probes(self.vessels)
+
+    def size_keys(self) -> tuple[str, list[str]]:
+        """The keys that set a run's length in time and each vessel's cells (for the limits)."""
+        return "solver.cycles", [f"network[{v.name}].L" for v in self.vessels]
+
+    def located(self):
+        """A block whose input errors without a file name this one."""
+        return located_in(self.path)
 
 
 def _read_inlet(path: Path) -> tuple[np.ndarray, np.ndarray]:

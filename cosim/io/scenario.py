@@ -29,6 +29,7 @@ from cosim.solve.threads import max_threads
 from cosim.solve.solver import NetworkSolver
 from cosim.core.units import to_si
 from cosim.model.vessel import Vessel
+from cosim.io.scenario_protocol import located_in
 
 
 _SI: dict[tuple, float] = {}
@@ -308,7 +309,10 @@ class ScenarioSpec(Strict):
 
 
 class Scenario:
-    """A validated scenario, ready to build its run."""
+    """A validated scenario, ready to build its run (the protocol
+    :class:`cosim.io.scenario_protocol.Scenario`)."""
+
+    format = "cosim"
 
     def __init__(self, spec: ScenarioSpec, path: Path, *, limits: bool = True):
         self.spec, self.path, self.base = spec, path, path.parent
@@ -340,6 +344,7 @@ class Scenario:
         self.run_notes: list[str] = []
         self._fmu_network = None
         self.default_terminals = spec.numerics.terminals
+        self.terminals = self.default_terminals     # (then as the last solver() was asked)
         self.warnings = self._plausibility()
 
     @property
@@ -476,6 +481,10 @@ class Scenario:
         time_key = ("run.t_end" if r.t_end is not None else "run.cycles" if r.cycles is not None
                     else "run.periodic.max_cycles")
         return time_key, [f"vessels[{i}].dx" for i in range(len(self.spec.vessels))]
+
+    def located(self):
+        """A block whose input errors without a file name this one."""
+        return located_in(self.path)
 
     def _err(self, what, key, value=None, allowed=None):
         return InputError(what, source=str(self.path), key=key, value=value, allowed=allowed)

@@ -34,8 +34,8 @@ _API = {
     "Port": "cosim.model.components", "Link": "cosim.model.components",
     # solving and observing
     "NetworkSolver": "cosim.solve.solver", "VesselSolver": "cosim.solve.solver",
-    "PythonMaster": "cosim.solve.master", "run": "cosim.solve.run_loop", "RunResult": "cosim.solve.run_loop",
-    "Probe": "cosim.solve.observers", "StopAtTime": "cosim.solve.observers",
+    "PythonMaster": "cosim.solve.master_reference", "run": "cosim.solve.run_loop", "RunResult": "cosim.solve.run_loop",
+    "Coupling": "cosim.solve.coupling", "Probe": "cosim.solve.observers", "StopAtTime": "cosim.solve.observers",
     "StopAfterCycles": "cosim.solve.observers", "PeriodicState": "cosim.solve.observers",
     # files
     "load": "cosim.io.loader", "write_result": "cosim.io.results",

@@ -31,6 +31,7 @@ import numpy as np
 
 from cosim.core.version import __version__
 from cosim.core.errors import InputError, NumericalError
+from cosim.solve.coupling import ComponentSeries
 from cosim.solve.observers import PeriodicState, Probe, SampleSeries, StopRule
 from cosim.solve.solver import NetworkSolver
 
@@ -69,7 +70,7 @@ class RunResult:
     status: str = "ok"
     error: str | None = None
     extra: dict = field(default_factory=dict)
-    components: object = None   # cosim.solve.master.ComponentSeries of the components' variables
+    components: ComponentSeries | None = None   # the components' recorded variables
 
     def last_cycle(self) -> slice:
         """Sample indices of the last complete cardiac cycle (the whole run if no period)."""
@@ -180,7 +181,6 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
     cseries = None
     started = True
     if solver.components:
-        from cosim.solve.master import ComponentSeries, sample_components_now
         t0 = time.perf_counter()
         started = solver.start_components(should_stop)
         result.extra["phases_wall_s"] = {"start_components": time.perf_counter() - t0}
@@ -193,7 +193,7 @@ def run(solver: NetworkSolver, *, probes: list[Probe], stop: StopRule, sample_in
         """The sample at the current state (outside the compiled loop)."""
         series.append(t, solver.sample(plan))
         if cseries is not None:
-            cseries.append(t, sample_components_now(solver))
+            cseries.append(t, solver.coupling.sample_now())
     cells = max(int(solver.off[-1]), 1)
     speed = [FIRST_CHUNK_CELL_STEPS / chunk_seconds / cells]   # steps per wall second
     clock = [solver.steps_total, time.perf_counter()]

@@ -15,7 +15,11 @@ The limit is 1 for both schemes (paper, `ch:FEM_1D_vessel`). The second-order sc
 keep areas positive only up to 1/2 (Audusse et al. 2004); with an automatic step, a chunk that
 loses positivity is redone once at Courant 0.45, which then stays the target. These rules are
 :class:`cosim.solve.step_policy.StepPolicy`; the packed layout is :mod:`cosim.solve.packing`; this class
-holds the state and steps it (0-D components included, :mod:`cosim.solve.master`).
+holds the state and steps it (0-D components included: its :class:`~cosim.solve.coupling.Coupling`, ``solver.coupling``).
+
+The packed arrays are the fields of its bundles (:mod:`cosim.numerics.bundles`), read by name:
+``solver.off`` is ``solver.layout.off``, ``solver.endA`` is ``solver.work.endA`` (a
+:class:`BundleField` each), so that a field added to a bundle shifts no name.
 """
 
 from __future__ import annotations
@@ -35,16 +39,53 @@ from cosim.solve.threads import ThreadGovernor, threads_for
 from cosim.numerics import codes
 from cosim.numerics.bundles import Ends, ProbePlan, Scheme
 from cosim.numerics.kinetic import max_wave_speed
-from cosim.numerics.ports import MODE_IMPLICIT, MODE_LAGGED, empty_ports
+from cosim.numerics.ports import MODE_IMPLICIT, MODE_LAGGED
 from cosim.numerics.stepper import advance, periodic_ends, sample_probes, vessel_ends
 from cosim.physics.blood import Blood
 from cosim.physics.tube_laws import VEIN, VEIN_EPS, invariant_integral
+from cosim.solve.coupling import Coupling
 from cosim.solve.step_policy import CFL_LIMIT, StepPolicy
 from cosim.model.vessel import Vessel
 
 LIMITERS = {"minmod": codes.LIMITER_MINMOD, "mc": codes.LIMITER_MC}
 INTERFACES = {"implicit": MODE_IMPLICIT, "lagged": MODE_LAGGED}
 _SIDE_NAMES = ("start (x = 0)", "end (x = L)")
+
+
+class BundleField:
+    """A field of one of the solver's bundles, read as an attribute of the solver:
+    ``off = BundleField("layout")`` makes ``solver.off`` the array ``solver.layout.off``."""
+
+    def __init__(self, bundle: str, field: str | None = None):
+        self.bundle, self.field = bundle, field
+
+    def __set_name__(self, owner, name):
+        self.field = self.field or name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        return getattr(getattr(obj, self.bundle), self.field)
+
+    def __set__(self, obj, value):
+        raise AttributeError(f"solver.{self.field} is solver.{self.bundle}.{self.field}: change "
+                             "its values in place")
+
+
+class CouplingField:
+    """An attribute of the solver's :class:`~cosim.solve.coupling.Coupling`, read and set
+    through the solver (``solver.ports`` is ``solver.coupling.ports``)."""
+
+    def __init__(self, field: str):
+        self.field = field
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        return getattr(obj.coupling, self.field)
+
+    def __set__(self, obj, value):
+        setattr(obj.coupling, self.field, value)
 
 
 @dataclass
@@ -56,7 +97,7 @@ class Snapshot:
     vol: np.ndarray
     n: int
     steps_total: int
-    components: object = None   # the components' FMU states (cosim.solve.master.ComponentSnapshot)
+    components: object = None   # the components' FMU states (cosim.solve.coupling.ComponentSnapshot)
 
 
 class NetworkSolver:
@@ -73,6 +114,40 @@ class NetworkSolver:
     components.Port` ends): ``"implicit"`` (default; no lag, :mod:`cosim.numerics.ports`) or
     ``"lagged"`` (explicit exchange, for comparison). The components start at the first step.
     """
+
+    # the packed layout (cosim.numerics.bundles.Layout): each name reads its own field
+    off = BundleField("layout")
+    law = BundleField("layout")
+    A0 = BundleField("layout")
+    K = BundleField("layout")
+    P0 = BundleField("layout")
+    fA0 = BundleField("layout")
+    fK = BundleField("layout")
+    fP0 = BundleField("layout")
+    fgen = BundleField("layout")
+    rA0 = BundleField("layout")
+    iK = BundleField("layout")
+    frA0 = BundleField("layout")
+    cK = BundleField("layout")
+    icK = BundleField("layout")
+    fast = BundleField("layout")
+    periodic = BundleField("layout")
+    kf = BundleField("layout")
+    gsin = BundleField("layout")
+    dx = BundleField("layout")
+    jptr = BundleField("layout")
+    jend = BundleField("layout")
+    # the outputs of a step (cosim.numerics.bundles.Work): end states, volumes, diagnostics
+    endA = BundleField("work")
+    endU = BundleField("work")
+    vol = BundleField("work")
+    diag = BundleField("work")
+    # the 0-D components (cosim.solve.coupling.Coupling)
+    components = CouplingField("components")
+    ports = CouplingField("ports")
+    component_vars = CouplingField("variables")         # recorded (component, variable)
+    component_variables = CouplingField("variable_names")   # their names '<component>.<var>'
+    components_started = CouplingField("started")
 
     def __init__(self, network: Network, blood: Blood, *, order: int = 2,
                  limiter: str = "mc", dt: float | None = None, cfl: float | None = None,
@@ -100,10 +175,6 @@ class NetworkSolver:
         self.conditions = packed.conditions
         self.end_kind, self.end_par, self.end_st = packed.end_kind, packed.end_par, packed.end_st
         self.ends = Ends(self.end_kind, self.end_par, self.end_st)
-        # the packed arrays by name (read by the warm start, the observers and the tests)
-        (self.off, self.law, self.A0, self.K, self.P0, self.fA0, self.fK, self.fP0, self.fgen,
-         self.rA0, self.iK, self.frA0, self.cK, self.icK, self.fast, self.periodic, self.kf, self.gsin, self.dx,
-         self.jptr, self.jend) = lay[:-1]
         # state
         nc = int(self.off[-1])
         P = self.P0.copy() if initial_pressure is None else self._per_cell(initial_pressure, "initial_pressure")
@@ -119,24 +190,14 @@ class NetworkSolver:
         self.threads = threads_for(nc, threads)
         self.work = work_arrays(network, lay, self.threads)
         self.governor = ThreadGovernor(self.threads)
-        (self._S, self._dA, self._dQ, self._A1, self._Q1, self.endA, self.endU, self._eA,
-         self._eU, self._qsum, self.vol, self._J, self._Jlaw, self._Jwork, self.diag) = self.work[:15]
         self._diag_scratch = np.zeros(codes.DIAG_SIZE)
         self._work_sampling = self.work._replace(diag=self._diag_scratch)
         self._no_plan = (ProbePlan(*(np.zeros(0, dtype=np.int64),) * 3, np.zeros(0)), 0,
                          np.zeros((1, 4, 0)))
-        self._series = np.zeros((2 * nv, 1))
+        self.end_series = np.zeros((2 * nv, 1))   # end-condition waveforms at the steps
         self._timed = [e for e, c in self.conditions.items() if c.kind in codes.TIME_DEPENDENT]
         self.scheme = Scheme(order, LIMITERS[limiter], float(self.cfl_limit))
-        self.components = []
-        for cond in self.conditions.values():
-            comp = getattr(cond, "component", None)
-            if comp is not None and all(comp is not c for c in self.components):
-                self.components.append(comp)
-        self.ports = empty_ports(2 * nv)
-        self.component_vars: list[tuple[int, str]] = []   # recorded (component, variable)
-        self.component_variables: list[str] = []          # their names, '<component>.<var>'
-        self.components_started = not self.components
+        self.coupling = Coupling(self)
         self.steps_total = 0
         self.dt_changes = 0
         self.t_start = 0.0
@@ -225,9 +286,8 @@ class NetworkSolver:
         chunk with :meth:`restore`."""
         comps = None
         if self.components:
-            from cosim.solve.master import snapshot_components
             self.start_components()
-            comps = snapshot_components(self)
+            comps = self.coupling.snapshot()
         return Snapshot(self.A.copy(), self.Q.copy(), self.end_st.copy(), self.diag.copy(),
                         self.vol.copy(), self.n, self.steps_total, comps)
 
@@ -236,18 +296,15 @@ class NetworkSolver:
             s.A, s.Q, s.end_state, s.diag, s.vol)
         self.n, self.steps_total = s.n, s.steps_total
         if s.components is not None:
-            from cosim.solve.master import restore_components
-            restore_components(self, s.components)
+            self.coupling.restore(s.components)
 
     def start_components(self, should_stop=None) -> bool:
         """Start (instantiate or reset, initialize) the FMU components at the current state;
         done once, before the first step. ``should_stop``: asked before each component, a
         non-empty answer stops the start-up (returns False)."""
-        if not self.components_started:
-            from cosim.solve.master import start_components
-            if not start_components(self, should_stop):
+        if not self.coupling.started:
+            if not self.coupling.start(should_stop):
                 return False
-            self.components_started = True
             self.volume_at_start = self.blood_volume()
         return True
 
@@ -273,16 +330,17 @@ class NetworkSolver:
         return {"vessels_m3": vessels, "components_m3": parts,
                 "total_m3": vessels + sum(parts.values()), "t": self.t}
 
-    def _fill_series(self, m: int):
-        if self._series.shape[1] < m + 1:
-            self._series = np.zeros((self._series.shape[0], m + 1))
+    def fill_series(self, m: int):
+        """The time-dependent end conditions' values at the m + 1 step times of the next m
+        steps (``end_series``), and the components' waveform inputs at their midpoints."""
+        if self.end_series.shape[1] < m + 1:
+            self.end_series = np.zeros((self.end_series.shape[0], m + 1))
         if self._timed:
             times = self.t_start + (self.n + np.arange(m + 1)) * self.dt
             for e in self._timed:
-                self._series[e, :m + 1] = self.conditions[e].waveform(times)
+                self.end_series[e, :m + 1] = self.conditions[e].waveform(times)
         if self.components:
-            from cosim.solve.master import fill_input_series
-            fill_input_series(self, m)
+            self.coupling.fill_inputs(m)
 
     def advance(self, m: int, plan=None, sample_every: int = 0, samples=None,
                 comp_samples=None, sample_offset: int = 0):
@@ -304,22 +362,24 @@ class NetworkSolver:
         pieces = self.governor.plan(m)
         done = 0
         for j, (parallel, steps) in enumerate(pieces):
-            self._fill_series(steps)
+            self.fill_series(steps)
             self.work.parallel[0] = parallel
             t0 = time.perf_counter()
             status, k, v, where, value = advance(
-                self.A, self.Q, self.layout, self.ends, self._series, self.scheme, self.work,
+                self.A, self.Q, self.layout, self.ends, self.end_series, self.scheme, self.work,
                 self.ports, self.dt, steps, self.t_start, self.n, sample_every,
                 sample_offset + done, plan, samples, comp_samples)
             self.n += k
             self.steps_total += k
             if status != codes.OK:
-                self._raise(status, v, where, value)
+                self.raise_failure(status, v, where, value)
             self.governor.record(parallel, time.perf_counter() - t0, steps,
                                  main=j == len(pieces) - 1)
             done += steps
 
-    def _raise(self, status, v, where, value, *, in_step: bool = True):
+    def raise_failure(self, status, v, where, value, *, in_step: bool = True):
+        """Raise the NumericalError of a failed status of the compiled loop (vessel ``v``,
+        cell or end ``where``, the failing ``value``), naming vessel, position and time."""
         t_fail = self.t + self.dt if in_step else self.t
         if status == codes.FAIL_CFL:
             rates = self.wave_rates()
@@ -361,8 +421,7 @@ class NetworkSolver:
                      "beyond what the vessel can carry at |u| < c, or a pressure outside the "
                      "tube law's range)")
         if status in (codes.FAIL_FMU, codes.FAIL_COUPLING):
-            from cosim.solve.master import component_error
-            raise component_error(self, status, v, where, t_fail)
+            raise self.coupling.error(status, v, where, t_fail)
         if status == codes.FAIL_JUNCTION:
             j = self.network.junctions[where]
             members = ", ".join(self.names[i] for i, _ in j.ends)
@@ -418,7 +477,7 @@ class NetworkSolver:
         st, v, where, _ = vessel_ends(self.A, self.Q, self.layout, self.ends, values, 0.0,
                                       self.t, self.scheme, self._work_sampling, self.ports)
         if st != codes.OK:
-            self._raise(st, v, where, math.nan, in_step=False)
+            self.raise_failure(st, v, where, math.nan, in_step=False)
         periodic_ends(self.A, self.Q, self.off, self.periodic, self.endA, self.endU)
 
     def probe_plan(self, vessel_index: np.ndarray, x: np.ndarray):
@@ -463,8 +522,7 @@ class NetworkSolver:
     def counters(self) -> dict:
         extra = {}
         if self.components:
-            from cosim.solve.master import component_counters
-            extra = {"components": component_counters(self)}
+            extra = {"components": self.coupling.counters()}
         return extra | {
             "steps": int(self.steps_total),
             "dt": self.dt,

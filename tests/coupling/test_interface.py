@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cosim.model.boundary_conditions import Flow
-from cosim.solve.master import PythonMaster
+from cosim.solve.master_reference import PythonMaster
 from cosim.solve.solver import VesselSolver
 
 from coupling_helpers import BLOOD, carotid, cca_inflow, cca_solver, native_rcr, rcr_port

@@ -4,7 +4,7 @@ the same in the compiled loop and in its Python twin."""
 import numpy as np
 
 from cosim.io import loader
-from cosim.solve.master import PythonMaster
+from cosim.solve.master_reference import PythonMaster
 from cosim.solve.observers import StopAtTime
 from cosim.solve.run_loop import run
 

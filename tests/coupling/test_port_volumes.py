@@ -15,7 +15,7 @@ from cosim.model.components.library import model_fmu
 from cosim.model.network import Network
 from cosim.model.vessel import Vessel
 from cosim.physics import Blood
-from cosim.solve.master import PythonMaster
+from cosim.solve.master_reference import PythonMaster
 from cosim.solve.solver import NetworkSolver
 
 

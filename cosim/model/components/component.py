@@ -10,8 +10,8 @@
   hepatic artery: the vessel gives the pressure and receives the flow). Flow is positive *into*
   the component. One component may serve several vessel ends (one port each).
 
-The exchange itself is :mod:`cosim.numerics.ports`; :mod:`cosim.solve.master` builds the packed data
-from these objects and starts the FMUs.
+The exchange itself is :mod:`cosim.numerics.ports`; the solver's :class:`cosim.solve.coupling.
+Coupling` builds the packed data from these objects and starts the FMUs.
 """
 
 from __future__ import annotations

@@ -59,20 +59,29 @@ class Interrupts:
     def __init__(self):
         self.signum: int | None = None
         self._deferred = False
+        self._awaiting = False      # a signal that came during an import is still to be raised
+        self._redelivery = False    # the next call of the handler is its redelivery
 
     def _handle(self, signum, frame):
+        redelivery, self._redelivery = self._redelivery, False
+        if redelivery and not self._awaiting:
+            return      # seen meanwhile (a deferred block took it): never raised twice
         self.signum = signum
         if self._deferred:
+            self._awaiting = False
             return
         if _importing(frame):       # not now: again once the import is done (module doc)
+            self._awaiting = True
             timer = threading.Timer(RETRY_S, self._redeliver, (signum,))
             timer.daemon = True
             timer.start()
             return
+        self._awaiting = False
         raise Interrupted(signum)
 
     def _redeliver(self, signum):
-        if signal.getsignal(signum) == self._handle:    # (still installed)
+        if self._awaiting and signal.getsignal(signum) == self._handle:   # (still installed)
+            self._redelivery = True
             _thread.interrupt_main(signum)
 
     def pending(self) -> str | None:
@@ -98,6 +107,7 @@ class Interrupts:
         results of a stopped run are written in such a block too). ``raise_pending``: a signal
         received before the block raises at its start."""
         self._deferred = True
+        self._awaiting = False      # a signal noted so far is this block's to see
         try:
             if raise_pending and self.signum is not None:   # arrived just before: stop now
                 raise Interrupted(self.signum)

@@ -61,3 +61,26 @@ def test_a_signal_in_a_deferred_block_is_only_noted():
         with pytest.raises(Interrupted):
             with interrupts.deferred():      # a pending signal raises at the block's start
                 pass
+
+
+def test_a_signal_from_an_import_seen_by_a_deferred_block_is_not_raised_again(tmp_path,
+                                                                               monkeypatch):
+    """The signal landed in an import; the code then entered a deferred block, which saw it
+    (and raised it there): the redelivery must not raise it a second time, e.g. while the
+    interrupted run writes its summary."""
+    name = "cosim_test_quick_import_seen"
+    (tmp_path / f"{name}.py").write_text("import os, signal\nos.kill(os.getpid(), signal.SIGINT)\n"
+                                         "DONE = True\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    interrupts = Interrupts()
+    with interrupts.installed():
+        importlib.import_module(name)       # the signal arrives; the import ends at once
+        assert interrupts.pending() == "SIGINT"
+        with pytest.raises(Interrupted):
+            with interrupts.deferred():     # (raises the pending signal at its start)
+                pass
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 0.3:  # well past the redelivery: nothing is raised
+            pass
+    assert interrupts.pending() == "SIGINT"
+    del sys.modules[name]

@@ -88,11 +88,11 @@ class OpenBFScenario:
     protocol :class:`cosim.io.scenario_protocol.Scenario`)."""
 
     format = "openbf"
-    components: dict = {}       # an openBF file places no 0-D component of its own
     limits = True               # (openBF has no key that lifts them: --no-limits does)
 
     def __init__(self, data: dict, path: Path):
         self.path, self.base = path, path.parent
+        self.components: dict = {}      # an openBF file places no 0-D component of its own
         self.source = str(path)
         self.load_notes: list[str] = []
         self.run_notes: list[str] = []

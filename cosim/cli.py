@@ -55,7 +55,6 @@ def _progress(info: dict):
 def cmd_run(args) -> int:
     """`cosim run`: :func:`cosim.app.run_scenario.run_scenario` with the signals installed and
     its outcome printed."""
-    from cosim.app.run_scenario import run_scenario   # (function-level: start-up)
     interrupts = Interrupts()
 
     def say(msg: str):
@@ -66,6 +65,7 @@ def cmd_run(args) -> int:
         print(msg, file=sys.stderr, flush=True)
 
     with interrupts.installed():
+        from cosim.app.run_scenario import run_scenario   # (function-level: start-up)
         outcome = run_scenario(args.scenario, args.out, threads=args.threads,
                                terminals=args.terminals, plots=not args.no_plots,
                                force=args.force, limits=not args.no_limits,

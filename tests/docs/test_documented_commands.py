@@ -259,10 +259,10 @@ ENTRIES = (
                    Instead("cosim benchmark", "speed figures are never measured in tests "
                            "(benchmarks/, `make bench`)", check_benchmark)),
           check=files_of_use),
-    Entry("README.md", "PeriodicTable.from_file(resources.scenarios()", how="elsewhere",
-          check=printed("periodic state after")),
     Entry("README.md", 'run_scenario("scenarios/single_artery_cca.yaml"',
           check=printed("ok 0 7 periodic state after")),
+    Entry("README.md", "PeriodicTable.from_file(resources.scenarios()", how="elsewhere",
+          check=printed("periodic state after")),
     Entry("docs/clinical.md", "calibrate data/cohort/synthetic_cohort.csv --out out/calibration",
           edits=((r"--out out/calibration",
                   "--out out/calibration --subjects SYN01 --twin 0 --chain paper"),),

@@ -12,7 +12,7 @@ import yaml
 import cosim
 from cosim.app.run_scenario import RunOutcome, run_scenario
 from cosim.cli import main
-from cosim.core.errors import CosimError, InputError
+from cosim.core.errors import CosimError, InputError, NumericalError
 from cosim.io import loader
 from cosim.io.scenario_protocol import Scenario
 from tiny_scenario import TINY, write_inflow
@@ -151,3 +151,19 @@ def test_an_openbf_file_runs_as_cosim_run_runs_it(tmp_path, capsys):
     assert main(["run", str(sc), "--out", str(tmp_path / "cli"), "--quiet", "--no-plots"]) \
         == outcome.exit_code
     assert _files(tmp_path / "cli") == _files(tmp_path / "api")
+
+
+def test_a_numerical_failure_raises_the_message_cosim_run_prints(tmp_path, capsys):
+    """A fixed step above the CFL limit: NumericalError naming the vessel and the time, after
+    the summary (status failed, exit 1) is written."""
+    data = {**TINY, "output": {"plots": False}, "numerics": {"dt": "5 ms"}}
+    data["run"] = {**data["run"], "sample_interval": "5 ms"}
+    sc = _scenario(tmp_path / "proj", data)
+    code, printed = _cli_error(capsys, sc, "--out", tmp_path / "cli")
+    assert code == 1
+    with pytest.raises(NumericalError) as err:
+        run_scenario(sc, tmp_path / "api")
+    assert f"cosim: error: {err.value}\n" in printed
+    assert "radial" in str(err.value) and "CFL" in str(err.value)
+    s = json.loads((tmp_path / "api" / "summary.json").read_text())
+    assert s["status"] == "failed" and s["exit_code"] == 1 and s["error"] == str(err.value)

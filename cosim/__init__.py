@@ -6,6 +6,9 @@ data enters (scenario files) or leaves (reports).
 The public API, flat::
 
     import cosim
+    outcome = cosim.run_scenario("scenarios/single_artery_cca.yaml", "out/cca")  # = cosim run
+
+    # or step by step
     scen = cosim.load("scenarios/paper_abdominal_aorta_liver.yaml")
     result = cosim.run(scen.solver(), probes=scen.probes(), stop=scen.stop,
                        sample_interval=scen.sample_interval, period=scen.period)
@@ -31,11 +34,14 @@ _API = {
     "Port": "cosim.model.components", "Link": "cosim.model.components",
     # solving and observing
     "NetworkSolver": "cosim.solve.solver", "VesselSolver": "cosim.solve.solver",
-    "PythonMaster": "cosim.solve.master", "run": "cosim.solve.run_loop", "RunResult": "cosim.solve.run_loop",
-    "Probe": "cosim.solve.observers", "StopAtTime": "cosim.solve.observers",
+    "PythonMaster": "cosim.solve.master_reference", "run": "cosim.solve.run_loop", "RunResult": "cosim.solve.run_loop",
+    "Coupling": "cosim.solve.coupling", "Probe": "cosim.solve.observers", "StopAtTime": "cosim.solve.observers",
     "StopAfterCycles": "cosim.solve.observers", "PeriodicState": "cosim.solve.observers",
     # files
     "load": "cosim.io.loader", "write_result": "cosim.io.results",
+    "Scenario": "cosim.io.scenario_protocol",
+    # a scenario file run into a folder (what `cosim run` does)
+    "run_scenario": "cosim.app.run_scenario", "RunOutcome": "cosim.app.run_scenario",
     # errors
     "CosimError": "cosim.core.errors", "InputError": "cosim.core.errors",
     "NumericalError": "cosim.core.errors", "ComponentError": "cosim.solve.master",

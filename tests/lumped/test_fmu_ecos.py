@@ -71,3 +71,30 @@ def test_rcr_in_ecos_equals_fmpy(fmu_path, version):
     ours = fmpy_run(path, params, inputs, ["P_in", "P_C"], 1e-3)
     theirs = ecos_run(path, "rcr", params, inputs, ["P_in", "P_C"], 1e-3)
     np.testing.assert_allclose(theirs, ours, rtol=1e-12, atol=0)
+
+
+CLOSED_LOOP_MODELS = ("Cosim.Organs.Heart", "Cosim.Organs.Splanchnic",
+                      "Cosim.Organs.LiverPortalFlow", "Cosim.Organs.SystemicBeds",
+                      "Cosim.Terminals.RCRVenous")
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("model", CLOSED_LOOP_MODELS)
+def test_the_closed_loop_models_in_ecos_equal_fmpy(fmu_path, model, version):
+    """The 0-D models of the closed loop (issue 15) in Ecos: their inputs at their start values
+    with a 10 % oscillation, 600 steps of 1 ms (the heart through more than half a beat: both
+    valves open and close), every output equal to fmpy's to round-off."""
+    from fmpy import read_model_description
+    path = fmu_path(model, version)
+    md = read_model_description(str(path))
+    real = {"Real", "Float64"}
+    inputs = {v.name: float(v.start) for v in md.modelVariables
+              if v.causality == "input" and v.type in real}
+    outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type in real]
+    assert inputs and outputs
+    steps = [{k: x * (1 + 0.1 * np.sin(2 * np.pi * i / 250)) for k, x in inputs.items()}
+             for i in range(600)]
+    ours = fmpy_run(path, {}, steps, outputs, 1e-3)
+    theirs = ecos_run(path, "m", {}, steps, outputs, 1e-3)
+    assert np.all(np.isfinite(ours))
+    np.testing.assert_allclose(theirs, ours, rtol=1e-12, atol=1e-300)

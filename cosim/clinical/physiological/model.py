@@ -129,11 +129,11 @@ class SubjectModel:
             return
         sv = self.solver
         P = self.pressures()
-        sv.K *= f
-        sv.fK *= f
-        sv.iK /= f
-        sv.cK *= math.sqrt(f)
-        sv.icK /= math.sqrt(f)
+        sv.K[...] *= f
+        sv.fK[...] *= f
+        sv.iK[...] /= f
+        sv.cK[...] *= math.sqrt(f)
+        sv.icK[...] /= math.sqrt(f)
         for i, v in enumerate(sv.network.vessels):
             v.law.k[...] *= f
             sl = sv.cells(i)

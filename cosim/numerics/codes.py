@@ -1,7 +1,9 @@
 """Integer codes shared by the compiled kernels and the Python layer that fills them.
 
-Compiled code cannot dispatch on Python classes; these codes stay inside :mod:`cosim.numerics`.
-User code never sees them: it uses the classes of :mod:`cosim.model.boundary_conditions`.
+Compiled code cannot dispatch on Python classes. The code that fills the kernels' arrays uses
+them: :mod:`cosim.numerics`, 3 modules of ``cosim.model``, 5 of ``cosim.solve`` and
+``cosim.clinical.physiological.model``; scenario files and the public API use the classes of
+:mod:`cosim.model.boundary_conditions` instead.
 """
 
 # Kinds of vessel-end condition.

@@ -314,7 +314,7 @@ ENTRIES = (
     Entry("scenarios/boileau2015/README.md", "cosim run scenarios/boileau2015/ibif.yaml",
           check=periodic_ibif),
     # the intact loop and the 90 % resection, 3 cycles each (the seven to their periodic
-    # state take minutes: tests/coupling/test_hepatectomy_closed_loop.py runs three)
+    # state take minutes: tests/solve/coupling/test_hepatectomy_closed_loop.py runs three)
     Entry("docs/hepatectomy.md", "--versus \"resection [%]=0,30,50,70,75,80,90\"",
           edits=((r"    scenarios/hepatectomy/closed_loop_resected_(30|50|70|75|80)\.yaml \\\n",
                   ""), (r"=0,30,50,70,75,80,90", "=0,90")),

@@ -15,7 +15,7 @@ from cosim.lumped import build as build_mod
 from cosim.lumped import parameter_sets
 from cosim.lumped.build import MODELS, build_fmus
 from cosim.lumped.errors import BuildError
-from tests.lumped.conftest import NATIVE
+from tests.conftest import NATIVE
 
 DATA = Path(__file__).parent / "data"
 

@@ -8,7 +8,7 @@ condition it is the FMU twin of (``rcr`` and ``resistance`` ends run as these FM
 and the clinical thresholds that reports flag. :mod:`cosim.model.components.library` (model
 names, default ports, FMU terminals, thresholds) and the warm start
 (:mod:`cosim.model.end_kinds`, :mod:`cosim.solve.initial_state`) read :data:`MODELS` only;
-``tests/coupling/test_organ_records.py`` checks every record against its FMU and the docs.
+``tests/solve/coupling/test_organ_records.py`` checks every record against its FMU and the docs.
 
 **Steady states** (the warm start, :func:`steady_state`). A port enters the network's mean-flow
 steady state as a resistance ``R`` [Pa s/m^3] to a pressure ``P_ref`` [Pa] (``p = P_ref + R q``,

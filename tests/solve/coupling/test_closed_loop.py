@@ -13,7 +13,7 @@ import pytest
 
 from cosim.cli import main
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 SCENARIO = REPO / "scenarios" / "closed_loop" / "closed_loop.yaml"
 MMHG = 133.322387415
 ML_MIN = 1e-6 / 60

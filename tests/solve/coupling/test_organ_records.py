@@ -12,7 +12,7 @@ from cosim.fmi.fmu import FMUComponent, dimension_of
 from cosim.model import boundary_conditions as bc
 from cosim.model.components import library, records
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 
 
 @pytest.mark.parametrize("fmi", ["2.0", "3.0"])

@@ -97,7 +97,7 @@ def test_paper_parameter_case_reaches_its_periodic_state(case, tmp_path, capsys)
 
 def test_paper_parameter_carotid_against_the_3d_reference():
     """The paper's carotid (Table III) against Xiao et al.'s 3-D solution, with the metric of
-    tests/solver/test_benchmarks_openbf.py: about 0.6 % (P) and 0.5 % (Q) of the range."""
+    tests/io/test_benchmarks_openbf.py: about 0.6 % (P) and 0.5 % (Q) of the range."""
     scen = loader.load(PAPER / "cca.yaml")
     res = run(scen.solver(), probes=scen.probes(), stop=scen.stop,
               sample_interval=scen.sample_interval, period=scen.period)

@@ -1,12 +1,11 @@
-"""Fixtures of the 0-D model tests: the FMUs are built once per session from modelica/."""
+"""Fixtures shared by several test folders: the FMUs built once per session from modelica/
+(tests/lumped, tests/fmi), and the command-line corpus's ``cli`` (helpers: cli_helpers.py;
+tests/cli, tests/app, tests/io)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-
-from cosim.core.resources import fmu_file
-from cosim.lumped.build import build_fmus
 
 NATIVE = ("x86_64-linux",)
 
@@ -15,6 +14,8 @@ NATIVE = ("x86_64-linux",)
 def fmu_dir(tmp_path_factory) -> Path:
     """A fresh build of every FMU (FMI 2.0 and 3.0) from the current Modelica sources, with
     the native binary only (the cross-compiled ones are tested on the shipped fmus/)."""
+    from cosim.lumped.build import build_fmus     # imported on use, as fmu_file below
+
     out = tmp_path_factory.mktemp("fmus")
     build_fmus(out, log=lambda msg: None, platforms=NATIVE)
     return out
@@ -23,8 +24,16 @@ def fmu_dir(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def fmu_path(fmu_dir):
     """fmu_path("Cosim.Organs.Liver", "3.0") -> path of the built FMU."""
+    from cosim.core.resources import fmu_file
 
     def path(class_name: str, fmi_version: str) -> Path:
         return fmu_file(class_name, fmi_version, folder=fmu_dir)
 
     return path
+
+
+@pytest.fixture
+def cli(capsys):
+    from cli_helpers import Cli         # imported on use: a run of another folder loads no cosim.cli
+
+    return Cli(capsys)

@@ -20,7 +20,7 @@ from cosim.model.components.component import Setting
 
 from coupling_helpers import REPO
 
-SOURCES = REPO / "tests" / "coupling" / "reference_fmus"
+SOURCES = REPO / "tests" / "solve" / "coupling" / "reference_fmus"
 # constants for the Feedthrough's other inputs (all must be given to place it)
 OTHERS = {"Float32_continuous_input": 0.0, "Float32_discrete_input": 0.0,
           "Float64_discrete_input": 0.0, "Int8_input": 1, "UInt8_input": 1, "Int16_input": 1,

@@ -10,7 +10,7 @@ from pathlib import Path
 import yaml
 from tiny_scenario import TINY as TINY_BASE, write_inflow
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 CCA = REPO / "scenarios" / "openbf" / "boileau2015" / "cca"
 
 # the RCR outlet is an FMU terminal by default; plots on

@@ -15,7 +15,7 @@ import yaml
 from cosim.cli import main
 from tiny_scenario import TINY as TINY_BASE, write_inflow
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 
 TINY = {**TINY_BASE, "output": {"plots": False}}   # the plot takes a second; one test draws it
 

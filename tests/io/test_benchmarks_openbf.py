@@ -56,7 +56,7 @@ def test_common_carotid_against_3d_reference():
 @pytest.mark.parametrize("name", ["uta", "ibif", "adan56"])
 def test_openbf_networks_reach_a_periodic_state(name):
     # adan56's 40 outlets run as native terminals here, to keep CI short: FMU terminals are
-    # shown equal to native ones on cca, uta and ibif (tests/coupling/test_fmu_terminals.py)
+    # shown equal to native ones on cca, uta and ibif (tests/solve/coupling/test_fmu_terminals.py)
     scen, res = _run(name, terminals="native" if name == "adan56" else None)
     assert res.status == "ok" and res.stop.converged, res.stop.reason
     assert result_warnings(res) == []       # nothing far outside physiology (cosim/io/limits.py)

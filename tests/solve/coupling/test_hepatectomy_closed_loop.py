@@ -16,7 +16,7 @@ import pytest
 
 from cosim.cli import main
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 INTACT = REPO / "scenarios" / "closed_loop" / "closed_loop.yaml"
 RESECTED = {p: REPO / "scenarios" / "hepatectomy" / f"closed_loop_resected_{p}.yaml"
             for p in (80, 90)}

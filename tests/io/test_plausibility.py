@@ -4,7 +4,7 @@ outside any physiological range after it; the warnings name the quantity, the ve
 key) and the likely cause, are printed, and are recorded in summary.json; the status stays
 "ok". The shipped scenarios raise none before their run (their runs are checked by the test
 that runs them: test_shipped_scenarios_run_without_warnings, and for adan56
-tests/solver/test_benchmarks_openbf.py)."""
+tests/io/test_benchmarks_openbf.py)."""
 
 from pathlib import Path
 
@@ -68,7 +68,7 @@ SHIPPED = sorted(str(p.relative_to(REPO)) for p in (REPO / "scenarios").rglob("*
 
 
 # openBF's own files that need openBF's reading say so in a warning (scenarios/openbf/README.md,
-# tests/cli/test_shipped_benchmarks.py): not a plausibility warning
+# tests/io/test_shipped_benchmarks.py): not a plausibility warning
 OPENBF_READING = ("not an openBF key, ignored as openBF ignores it", "times go back at row(s)")
 
 
@@ -92,10 +92,10 @@ def test_the_ranges_name_their_sources():
 RUN = [p for p in SHIPPED if "adan56" not in p and "circle_of_willis" not in p
        and "closed_loop" not in p]
 """The shipped scenarios run here to their end (seconds each); adan56 (minutes) is run to its
-periodic state by tests/solver/test_benchmarks_openbf.py, which checks its result the same way
+periodic state by tests/io/test_benchmarks_openbf.py, which checks its result the same way
 (cosim.io.limits.result_warnings); openBF's circle of Willis (about a minute a cycle here) runs
-20 ms in tests/cli/test_shipped_benchmarks.py; the closed loop (a minute or more) by
-tests/coupling/test_closed_loop.py, which checks its warnings too, and its hepatectomies
+20 ms in tests/io/test_shipped_benchmarks.py; the closed loop (a minute or more) by
+tests/solve/coupling/test_closed_loop.py, which checks its warnings too, and its hepatectomies
 (several minutes each to their periodic state) by the hepatectomy comparison
 (docs/hepatectomy.md)."""
 

@@ -14,7 +14,7 @@ import pytest
 
 from cosim.cli import main
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 SCENARIO = REPO / "scenarios" / "paper_abdominal_aorta_liver_splanchnic.yaml"
 MMHG = 133.322387415
 ML_MIN = 1e-6 / 60

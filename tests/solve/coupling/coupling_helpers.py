@@ -12,7 +12,7 @@ from cosim.physics import Blood
 from cosim.solve.solver import VesselSolver
 from cosim.model.vessel import Vessel
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 BLOOD = Blood(rho=1060.0, mu=4e-3, profile_order=2)
 RCR_CCA = dict(R_p=2.4875e8, R_d=1.8697e9, C=1.7529e-10)
 
@@ -40,7 +40,7 @@ def native_rcr():
 
 
 def build_pythonfmu(script: str, out: Path, *, state: bool = True) -> Path:
-    """Build the test FMU ``tests/coupling/data/<script>.py`` with pythonfmu into ``out``."""
+    """Build the test FMU ``tests/solve/coupling/data/<script>.py`` with pythonfmu into ``out``."""
     cmd = [sys.executable, "-m", "pythonfmu", "build", "-f",
            str(Path(__file__).parent / "data" / f"{script}.py"), "--no-external-tool",
            "-d", str(out)] + (["--handle-state"] if state else [])

@@ -1,4 +1,5 @@
-"""Shared pieces of the command-line corpus: a tiny scenario, a tree fingerprint, a runner."""
+"""Shared pieces of the command-line corpus (tests/cli, tests/app, tests/io): a tiny scenario, a
+tree fingerprint, a runner."""
 
 import hashlib
 import json

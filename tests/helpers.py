@@ -1,4 +1,5 @@
-"""Shared builders for the solver tests (imported by the test modules of this folder)."""
+"""Shared builders of the vessel tests (tests/numerics, tests/model): inviscid blood, the
+linear-pulse artery of Boileau benchmark 1, the L1 norm."""
 
 import math
 

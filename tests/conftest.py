@@ -34,6 +34,6 @@ def fmu_path(fmu_dir):
 
 @pytest.fixture
 def cli(capsys):
-    from cli_helpers import Cli         # imported on use: a run of another folder loads no cosim.cli
+    from cli_helpers import Cli     # imported on use: other folders' runs load no cosim.cli
 
     return Cli(capsys)

@@ -1,5 +1,5 @@
-"""Shared pieces of the start-up tests (tests/core, tests/cli, tests/app, tests/io): small scenarios (cosim's format and openBF's) and a
-runner of fresh ``python`` processes."""
+"""Shared pieces of the start-up tests (tests/core, tests/cli, tests/app, tests/io): small
+scenarios (cosim's format and openBF's) and a runner of fresh ``python`` processes."""
 
 import json
 import os

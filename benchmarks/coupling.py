@@ -32,6 +32,7 @@ import subprocess
 import time
 from pathlib import Path
 
+from benchmarks.report import figure
 from cosim.core import resources
 from cosim.fmi import archive
 
@@ -242,24 +243,25 @@ def main(quick: bool = False):
     c_ns = c_driver_ns(resources.fmu_file(RCR), "Q_in", "P_in",
                        n=50_000 if quick else 200_000)
     added, native = coupling_ns_per_step(5000 if quick else 20_000, rep)
-    print(f"fmu_rcr_c_driver_set_step_get: {c_ns / 1000:.3f} us")
-    print(f"fmu_rcr_coupling_per_step: {added / 1000:.3f} us")
-    print(f"fmu_rcr_coupling_vs_c_driver: {added / c_ns:.2f} x")
-    print(f"vessel_150_cells_order2_step: {native / 1000:.3f} us")
+    figure("fmu_rcr_c_driver_set_step_get", c_ns / 1000, "us")
+    figure("fmu_rcr_coupling_per_step", added / 1000, "us")
+    figure("fmu_rcr_coupling_vs_c_driver", added / c_ns, "x", ".2f", scaled=False)
+    figure("vessel_150_cells_order2_step", native / 1000, "us")
     added10, native10 = coupling_ns_per_step(5000 if quick else 20_000, rep, n_cells=10)
-    print(f"fmu_rcr_coupling_per_step_10_cells: {added10 / 1000:.3f} us")
-    print(f"vessel_10_cells_order2_step: {native10 / 1000:.3f} us")
+    figure("fmu_rcr_coupling_per_step_10_cells", added10 / 1000, "us")
+    figure("vessel_10_cells_order2_step", native10 / 1000, "us")
     exch, calls = exchange_ns_per_step(5000 if quick else 20_000, rep)
-    print(f"fmu_rcr_exchange_per_step: {exch / 1000:.3f} us")
-    print(f"fmu_rcr_fmi_calls_per_step: {calls:.2f} calls")
+    figure("fmu_rcr_exchange_per_step", exch / 1000, "us")
+    figure("fmu_rcr_fmi_calls_per_step", calls, "calls", ".2f", scaled=False)
     ibif = resources.scenarios() / "openbf" / "boileau2015" / "ibif" / "ibif.yaml"
     walls = periodic_walls(ibif, ("fmu", "native"), rep)
     w_fmu, w_nat = walls["fmu"], walls["native"]
-    print(f"openbf_ibif_fmu_terminals_to_periodic_state: {w_fmu:.3f} s")
-    print(f"openbf_ibif_native_terminals_to_periodic_state: {w_nat:.3f} s")
-    print(f"openbf_ibif_fmu_vs_native: {w_fmu / w_nat:.2f} x")
-    print(f"hepatic_network_liver_fmu_one_cycle: {liver_cycle_seconds(rep):.3f} s")
+    figure("openbf_ibif_fmu_terminals_to_periodic_state", w_fmu, "s")
+    figure("openbf_ibif_native_terminals_to_periodic_state", w_nat, "s")
+    figure("openbf_ibif_fmu_vs_native", w_fmu / w_nat, "x", ".2f", scaled=False)
+    figure("hepatic_network_liver_fmu_one_cycle", liver_cycle_seconds(rep), "s")
     hepatic = resources.scenarios() / "paper_abdominal_aorta_hepatic.yaml"
-    print(f"hepatic_network_native_terminals_one_cycle: {cycle_seconds(hepatic, 'native', rep):.3f} s")
+    figure("hepatic_network_native_terminals_one_cycle", cycle_seconds(hepatic, "native", rep),
+           "s")
     for name, ns in fmi_call_ns(20_000 if quick else 100_000).items():
-        print(f"fmi_{name}_rcr: {ns:.0f} ns")
+        figure(f"fmi_{name}_rcr", ns, "ns", ".0f")

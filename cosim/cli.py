@@ -35,6 +35,9 @@ from pathlib import Path  # noqa: E402
 from cosim.core.version import __version__  # noqa: E402
 from cosim.core.errors import CosimError, InputError  # noqa: E402
 from cosim.app.interrupts import Interrupted, Interrupts, signal_name  # noqa: E402
+from cosim.clinical.cli import add_parser as add_calibrate  # noqa: E402
+from cosim.core import resources  # noqa: E402
+from cosim.lumped.errors import BuildError  # noqa: E402
 
 
 OUTPUT_RULE = """\
@@ -96,11 +99,10 @@ def cmd_run(args) -> int:
 
 def cmd_build_fmus(args) -> int:
     try:
+        # lazy, and guarded: the FMU build needs casadi, an optional dependency
         from cosim.lumped.build import build_fmus
     except ImportError as err:
         raise InputError(f"the FMU build is not available in this installation ({err})") from None
-    from cosim.core import resources
-    from cosim.lumped.errors import BuildError
     out = Path(args.out) if args.out else resources.fmu_build_folder()
     if out.exists() and not out.is_dir():
         raise InputError("the output folder is a file", source=str(out), key="--out",
@@ -118,6 +120,7 @@ def cmd_build_fmus(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    # lazy: keeps cosim --help free of numpy and the kernels (tests/app/test_startup_imports.py)
     from cosim.app.compare import compare
     written = compare([Path(p) for p in args.scenarios], args.show, args.out,
                       progress=None if args.quiet else
@@ -131,7 +134,6 @@ def cmd_compare(args) -> int:
 def cmd_benchmark(args) -> int:
     """``python -m benchmarks`` of the source checkout: the benchmarks are not part of the package."""
     import subprocess
-    from cosim.core import resources
     checkout = resources.source_checkout()
     if checkout is None or not (checkout / "benchmarks" / "__main__.py").is_file():
         raise InputError("the benchmarks ship with cosim's source checkout, not with an installed "
@@ -202,6 +204,8 @@ def _refused_options_summary(argv: list[str], message: str):
         return
     if not known.out:
         return
+    # lazy: only a run that stops early writes this; keeps cosim --help free of numpy and the
+    # kernels (tests/app/test_startup_imports.py)
     from cosim.io.output_folder import OutputFolder
     from cosim.io.results import write_summary_only
     from cosim.solve.run_loop import _versions
@@ -266,7 +270,6 @@ def main(argv=None, *, fast_exit: bool = False) -> int:
                    help="output folder (default: fmus/ of a source checkout; an installed "
                         "package needs --out)")
     p.set_defaults(func=cmd_build_fmus)
-    from cosim.clinical.cli import add_parser as add_calibrate
     add_calibrate(sub)
     p = sub.add_parser("benchmark", help="print speed figures")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")

@@ -23,6 +23,8 @@ import numpy as np
 
 from cosim.core.errors import InputError
 from cosim.core.units import MMHG
+from cosim.io.output_folder import OutputFolder
+from cosim.model.components.library import THRESHOLDS, flags
 
 
 def _series(res, name: str):
@@ -146,8 +148,9 @@ def compare(paths: list[Path], show: list[str], out, progress=None, *,
     relative changes; returns the files written."""
     import os
 
+    # lazy: pydantic and the numba kernels, once a comparison runs (cosim/app/* is measured by
+    # tests/app/test_startup_imports.py)
     from cosim.io import loader
-    from cosim.io.output_folder import OutputFolder
     from cosim.solve.run_loop import run
     if len(paths) < 1:
         raise InputError("give at least one scenario", key="SCENARIOS")
@@ -212,7 +215,6 @@ def compare(paths: list[Path], show: list[str], out, progress=None, *,
 def _flags(res, sl) -> list[str]:
     """The clinical thresholds the run's components pass over the last cycle
     (:data:`cosim.model.components.library.THRESHOLDS`)."""
-    from cosim.model.components.library import THRESHOLDS, flags
     out = []
     for comp in res.solver.components:
         model = comp.fmu.model_name

@@ -104,7 +104,8 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
     def before_start(status: str, err: Exception, code: int) -> RunOutcome:
         """``summary.json`` of a run stopped before its first step (the README's cases)."""
         with interrupts.deferred(raise_pending=False):
-            from cosim.io.results import write_summary_only   # (start-up)
+            # lazy: numpy and the kernels, once a run needs them (tests/app/test_startup_imports.py)
+            from cosim.io.results import write_summary_only
             from cosim.solve.run_loop import _versions
         summary = {"status": status, "error": str(err), "exit_code": code,
                    "stop_reason": str(err) if status == "interrupted" else status.replace("_", " "),
@@ -139,7 +140,8 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
                                             threads=threads, terminals=terminals,
                                             limits=limits)
             solvers.append(solver)
-            from cosim.io.results import HistoryStream   # (start-up)
+            # lazy: numpy and the kernels, once a run needs them (tests/app/test_startup_imports.py)
+            from cosim.io.results import HistoryStream
             from cosim.solve.run_loop import run
             t_prepared = time.perf_counter()
             stream = HistoryStream(folder)   # histories to disk as the run goes: a stop writes fast

@@ -7,6 +7,16 @@ from pathlib import Path
 
 import numba
 
+from cosim.model.boundary_conditions import RCR, Closed, Flow, Resistance
+from cosim.model.network import Network
+from cosim.model.vessel import Vessel
+from cosim.numerics.stepper import advance
+from cosim.physics.blood import Blood
+from cosim.solve.initial_state import apply_mean_flow_state
+from cosim.solve.observers import Probe, StopAtTime
+from cosim.solve.run_loop import run
+from cosim.solve.solver import NetworkSolver, VesselSolver
+from cosim.solve.threads import max_threads
 
 COMPILE_NOTE = "compiling kernels, once per machine, ~20-60 s (longer on a busy machine)"
 
@@ -18,7 +28,6 @@ def cache_is_warm() -> bool:
     numba files a cache entry under the source's folder path and checks the source file's
     time stamp and the CPU when loading it: an entry of another checkout (same sources, other
     folder), of an older file or of another CPU is not used, so it does not count here."""
-    from cosim.numerics.stepper import advance
     try:
         index = advance._cache._cache_file._load_index()   # {} if the source stamp differs
         from numba.core.registry import cpu_target
@@ -36,16 +45,6 @@ def warm_up() -> float:
     tiny vein; returns the wall time [s]."""
     import math
     import time
-
-    from cosim.model.boundary_conditions import RCR, Closed, Flow, Resistance
-    from cosim.solve.initial_state import apply_mean_flow_state
-    from cosim.model.network import Network
-    from cosim.solve.observers import Probe, StopAtTime
-    from cosim.physics.blood import Blood
-    from cosim.solve.run_loop import run
-    from cosim.solve.solver import NetworkSolver, VesselSolver
-    from cosim.solve.threads import max_threads
-    from cosim.model.vessel import Vessel
 
     t0 = time.perf_counter()
     a = math.pi * 0.002**2

@@ -7,6 +7,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from cosim.core.errors import InputError
+
 _ADDRESS = re.compile(r"^(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+)"
                       r":(?P<port>\d+)$")
 SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
@@ -15,7 +17,6 @@ SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 def check_scheduler(address: str) -> str:
     """A Dask scheduler address, ``[tcp|tls|ws|wss|ucx://]host:port``, checked before anything
     runs (Dask itself fails on a malformed one with a ValueError, or waits 10 s and times out)."""
-    from cosim.core.errors import InputError
     allowed = "tcp://host:port, e.g. tcp://10.0.0.5:8786 (or tls://, ws://, wss://, ucx://)"
     m = _ADDRESS.match(address.strip())
     if m is None:
@@ -56,8 +57,8 @@ def add_parser(sub) -> None:
 
 
 def cmd_calibrate(args) -> int:
-    from cosim.core.errors import InputError
-
+    # lazy: cosim.cli imports this module for its parser; only `cosim calibrate` loads the
+    # pipeline (numpy, the kernels, fmpy: tests/app/test_startup_imports.py)
     from . import cohort as coh
     from .config import Config
     from .report import mre, write_report
@@ -115,6 +116,7 @@ def cmd_calibrate(args) -> int:
 def _physiological(args, cohort, cfg, say, scheduler) -> int:
     """``--chain physiological``: the subjects, then the chain's tables and report (its twin
     experiment is the cohort's truth file, when there is one)."""
+    # lazy: the kernels and fmpy, only for `cosim calibrate` (tests/app/test_startup_imports.py)
     from .physiological.report import cohort_figures, write
 
     t0 = time.perf_counter()
@@ -142,7 +144,6 @@ def _physiological(args, cohort, cfg, say, scheduler) -> int:
 def ssp_ids(cohort, which: str) -> list[str]:
     """The subjects ``--ssp`` names (comma-separated ids, or 'all'), each checked against the
     cohort (InputError naming the first unknown one)."""
-    from cosim.core.errors import InputError
     known = [s.id for s in cohort.subjects]
     if which.strip() == "all":
         return known
@@ -162,9 +163,8 @@ def ssp_ids(cohort, which: str) -> list[str]:
 def export_ssp(out: Path, cohort, run, cfg, which: str, say) -> list[Path]:
     """SSP archives of the calibrated livers: the setting the physiological chain ran the liver
     FMU with, or the paper's (its identifiable chain, else the paper chain)."""
-    from cosim.core.errors import InputError
+    # lazy: numpy and fmpy, only for `cosim calibrate --ssp` (tests/app/test_startup_imports.py)
     from cosim.lumped import parameter_sets
-
     from .ssp import export_liver, liver_values, values_from_setting
 
     ids = ssp_ids(cohort, which)
@@ -199,6 +199,7 @@ def export_ssp(out: Path, cohort, run, cfg, which: str, say) -> list[Path]:
 def _run_or_report_interrupt(args, cohort, cfg, say, scheduler, **kw):
     """The cohort run of either chain; on SIGINT/SIGTERM, the message and the exit code (an
     int) instead: the finished subjects are kept, no report is written."""
+    # lazy: only `cosim calibrate` needs the cohort runner; keeps every cosim start-up short
     from .runner import CohortInterrupted, run_cohort
     try:
         return run_cohort(cohort, Path(args.out), cfg, workers=args.workers,

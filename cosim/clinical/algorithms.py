@@ -47,6 +47,7 @@ from cosim.core.errors import CosimError, InputError
 from cosim.physics.blood import Blood
 
 from .config import Config
+from .liver import liver_parameters, run_liver
 from .simulate import Layout, Simulation, VesselLayout, simulate_network
 from .waveforms import site_waveform
 
@@ -282,8 +283,6 @@ class Validation:
 
 def venous_return(subject, est: LiverEstimate, cfg: Config) -> tuple[Validation, object]:
     """Algorithm 3 with the liver FMU; returns the validation figures and the liver run."""
-    from .liver import liver_parameters, run_liver
-
     params = liver_parameters(est.R_ha, est.R_pv, est.R_l, est.P_t, cfg.liver_set)
     sim = est.sim
     run = run_liver(sim.t, sim.data["i"]["P"], cfg.P_pv, cfg.P_v, params,

@@ -11,12 +11,13 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from cosim.core.version import __version__
+
 MMHG = 133.322387415
 
 
 @functools.lru_cache(maxsize=1)
 def _code_hash() -> str:
-    from cosim.core.version import __version__
     root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256(__version__.encode())
     # every layer a subject's result depends on (a change in any of them recomputes the subject)

@@ -145,10 +145,12 @@ def load_result(out: Path, subject, digest: str) -> dict | None:
 def run_subject_task(subject, cfg: Config, chain: str = "paper") -> dict:
     """Calibrate one subject with ``chain`` (``paper``: :mod:`.subject_run`; ``physiological``:
     :mod:`.physiological.chain`); never raises (a failure is returned as a record)."""
+    # lazy: the kernels and fmpy load in the worker that runs the task, never in the parent
+    # before it forks its workers
     if chain == "physiological":
-        from .physiological.chain import calibrate_subject
+        from .physiological.chain import calibrate_subject  # lazy: as above
     else:
-        from .subject_run import calibrate_subject
+        from .subject_run import calibrate_subject  # lazy: as above
     t0 = time.perf_counter()
     try:
         rec = calibrate_subject(subject, cfg)
@@ -164,7 +166,7 @@ def run_subject_task(subject, cfg: Config, chain: str = "paper") -> dict:
 
 
 def run_twin_task(case: dict, cfg: Config) -> dict:
-    from .twin import run_twin_case
+    from .twin import run_twin_case   # lazy: in the worker, as in run_subject_task
     try:
         return run_twin_case(case, cfg)
     except CosimError as err:

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosim.model.boundary_conditions import RCR, EndCondition
+from cosim.model.components import Component, FMUComponent, Port
+from cosim.model.components.library import model_fmu
 from cosim.core.errors import NumericalError
 from cosim.solve.initial_state import apply_mean_flow_state
 from cosim.model.network import Network
@@ -100,8 +102,6 @@ _RCR_FMUS: dict = {}
 
 def _fmu_terminal(node: str, rcr: RCR):
     """A port to this process's RCR FMU instance of ``node``, set to ``rcr``'s parameters."""
-    from cosim.model.components import Component, FMUComponent, Port
-    from cosim.model.components.library import model_fmu
     comp = _RCR_FMUS.get(node)
     if comp is None:
         comp = Component(FMUComponent(model_fmu("Cosim.Terminals.RCR"), f"terminal {node}"))

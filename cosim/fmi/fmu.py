@@ -25,6 +25,7 @@ from typing import Mapping
 import numpy as np
 
 from cosim.core.errors import InputError
+from cosim.core.units import registry
 from cosim.fmi import archive
 from cosim.fmi.functions import C_NAMES, FN_DERIV, version_code
 from cosim.fmi.instance import FMUError, FMUInstance
@@ -246,7 +247,6 @@ class FMUComponent:
     def to_fmu_unit(self, v: Variable, value, key: str) -> float:
         """A scenario value (SI number or string with a unit) in the FMU's unit of ``v``."""
         if isinstance(value, str):
-            from cosim.core.units import registry
             ureg = registry()
             try:
                 q = ureg.Quantity(value.strip())
@@ -377,7 +377,6 @@ def _exponents(dimensionality) -> tuple:
 
 def _pint_dimension(unit: str) -> tuple | None:
     """The dimension of a unit name the FMU does not define (pint reads it; None: unknown)."""
-    from cosim.core.units import registry
     try:
         return _exponents(registry().Quantity(1.0, unit.replace(".", "*")).dimensionality)
     except Exception:
@@ -386,5 +385,4 @@ def _pint_dimension(unit: str) -> tuple | None:
 
 def dimension_of(unit: str) -> tuple:
     """The dimension of a unit in pint's syntax (``"m^3/s"``)."""
-    from cosim.core.units import registry
     return _exponents(registry().Quantity(1.0, unit).dimensionality)

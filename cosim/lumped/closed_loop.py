@@ -48,6 +48,8 @@ import numpy as np
 from cosim.core import resources
 from cosim.fmi.instance import FMUInstance
 
+from .build import default_modelica_root, load_model
+
 MMHG = 133.322387415  # Pa
 ML = 1e-6  # m3
 LPM = 1e-3 / 60.0  # m3/s per l/min
@@ -222,8 +224,6 @@ def resect(loop: Loop, masses: tuple[float, float, float], habr_gain: float | No
 @functools.lru_cache(maxsize=None)
 def load(class_name: str, mo_root: str | None = None):
     """The symbolic model of a class (translated from modelica/, cached)."""
-    from .build import default_modelica_root, load_model
-
     root = Path(mo_root) if mo_root else default_modelica_root()
     return load_model(class_name, root, log=lambda msg: None)
 

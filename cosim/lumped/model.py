@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from .errors import BuildError
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -119,8 +121,6 @@ class LumpedModel:
 
     def validate(self) -> None:
         """Check sizes and that parameters and inputs have finite start values."""
-        from .errors import BuildError
-
         sizes = {
             "x": (self.x.numel(), len(self.states)),
             "u": (self.u.numel(), len(self.inputs)),

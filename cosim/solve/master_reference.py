@@ -19,6 +19,9 @@ import numpy as np
 from cosim.model.components.component import Link, Setting
 from cosim.numerics import codes
 from cosim.numerics import ports as P
+from cosim.numerics.ends import commit_end
+from cosim.numerics.stepper import evaluate, vessel_ends
+from cosim.physics.tube_laws import pressure
 from cosim.solve.master import feedthrough
 
 
@@ -60,15 +63,12 @@ class PythonMaster:
             s.raise_failure(st, v, where, math.nan)
 
     def _evaluate(self, A, Q, tau, t_n, k_values):
-        from cosim.numerics.stepper import evaluate
         self._call(evaluate, A, Q, tau, t_n, k_values)
 
     def _end_states(self, A, Q, tau, t_n, k_values):
-        from cosim.numerics.stepper import vessel_ends
         self._call(vessel_ends, A, Q, tau, t_n, k_values)
 
     def _port_input(self, e, kind):
-        from cosim.physics.tube_laws import pressure
         s = self.s
         a, u = s.endA[e], s.endU[e]
         if kind == codes.END_PORT_P:
@@ -117,7 +117,6 @@ class PythonMaster:
 
     def step(self):
         """One step of size solver.dt (vessels, then components), as the compiled loop does."""
-        from cosim.numerics.ends import commit_end
         s = self.s
         dt = s.dt
         t_n = s.t

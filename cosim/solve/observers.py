@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cosim.core.errors import InputError
+from cosim.core.files import TMP_PREFIX
 from cosim.core.units import MMHG
 
 QUANTITIES = ("A", "Q", "u", "P")
@@ -93,7 +94,6 @@ class SampleSeries:
         import tempfile
         import weakref
 
-        from cosim.core.files import TMP_PREFIX
         self._file = tempfile.NamedTemporaryFile(prefix=TMP_PREFIX + "series-", suffix=".bin",
                                                  dir=self._spill_dir, delete=False)
         self._finalizer = weakref.finalize(self, _remove_file, self._file)

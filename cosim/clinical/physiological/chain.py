@@ -22,6 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 from . import calibrate, guard, identifiability, liver, model as modelmod, validate
+from .stiffness import eh_over_r
 
 FITTED = ("SBP", "DBP", "PTT_dc", "PTT_hg") + tuple(f"{s}.Q" for s in "odhcgef") + ("ha.MV",)
 COMPARED = FITTED + tuple(f"{s}.{q}" for s in "odhcgef" for q in ("PS", "ED", "VTI")) + (
@@ -145,7 +146,6 @@ def _fmu_setting(t, P_C, R_d, Q_pv, Q_a, lp) -> dict:
 
 
 def calibrate_eh(r0: float) -> float:
-    from .stiffness import eh_over_r
     return eh_over_r(r0)
 
 

@@ -33,6 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cosim.clinical.liver import liver_parameters, run_liver
+
 MMHG = 133.322387415
 LIVER_MODEL = "Cosim.Organs.Liver"
 P_V = 4 * MMHG
@@ -60,7 +62,6 @@ def check_with_fmu(t: np.ndarray, P_arteriolar: np.ndarray, R_d: float, Q_pv: fl
     """Run ``LIVER_MODEL`` (the FMU) under the intrahepatic arterial pressure ``P_C(t)`` with
     ``R_ha = R_d`` and the portal pressure that gives the portal flow ``Q_pv``; returns
     ``(Q_a, Q_pv, Q_v)`` of its periodic cycle [m^3/s]."""
-    from cosim.clinical.liver import liver_parameters, run_liver
     P_pv = liver.portal_pressure(Q_a_mean, Q_pv)
     P_t = liver.sinusoidal_pressure(Q_a_mean, Q_pv)
     params = liver_parameters(R_d, liver.R_pv, liver.R_l, P_t, liver_set)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, replace
 from . import anatomy, terminals
 from .liver import LiverParameters
 from .model import SubjectModel
+from .stiffness import wave_speed
 
 
 @dataclass(frozen=True)
@@ -98,5 +99,4 @@ def population_compliance(MAP: float, CO: float, tau: float = 1.4) -> float:
 
 
 def wave_speed_path(radii: dict, s: float, rho: float, vessels=("r_brachial", "r_radial")) -> float:
-    from .stiffness import wave_speed
     return math.fsum(wave_speed(radii[v], s, rho) for v in vessels) / len(vessels)

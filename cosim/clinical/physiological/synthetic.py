@@ -50,11 +50,13 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.clinical.runner import atomic_write
 from cosim.core.errors import CosimError
 
 from . import anatomy, measure, noise
 from .flows import ML_MIN
 from .liver import LiverParameters
+from .model import SubjectModel
 from .parameters import Parameters, apply, build, initial_resistances, population_compliance
 
 MMHG = 133.322387415
@@ -141,7 +143,6 @@ def simulate(subj, p: Parameters, model_error: dict | None = None):
     if model_error is None:
         m = build(radii, subj.period, p)
     else:
-        from .model import SubjectModel
         dummy = {n: (1.0, r, 1e-10, 0.0) for n, r in p.R.items()}
         m = SubjectModel(radii, subj.period, p.s, p.CO, dummy, **model_error)
         apply(m, p)
@@ -234,7 +235,6 @@ HEADER = """# synthetic: true
 
 def write(out: Path, n: int = 33, seed: int = SEED, say=lambda m: None,
           model_error: bool = False) -> tuple[Path, Path]:
-    from cosim.clinical.runner import atomic_write
     rows, truths, redrawn = generate(n, seed, say, model_error)
     name = "model_error_cohort" if model_error else "physiological_cohort"
     head = HEADER.format(seed=seed, n=n, redrawn=redrawn, name=name,

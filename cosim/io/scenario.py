@@ -35,6 +35,12 @@ from cosim.solve.solver import NetworkSolver
 from cosim.core.units import to_si
 from cosim.model.vessel import Vessel
 from cosim.io.scenario_protocol import located_in
+from cosim.fmi.fmu import dimension_of
+from cosim.lumped import parameter_sets
+from cosim.model.components import Component, FMUComponent, Link, Port
+from cosim.model.components.library import (default_ports, has_native_terminals, resolve,
+                                            with_fmu_terminals)
+from cosim.solve.initial_state import apply_mean_flow_state
 
 
 class EndBuilder:
@@ -110,8 +116,6 @@ class Scenario:
         return self._stop()
 
     def _component(self, name: str, c: "ComponentSpec"):
-        from cosim.model.components import Component, FMUComponent, Link
-        from cosim.model.components.library import resolve
         key = f"components.{name}"
         try:
             path = resolve(c.fmu, self.base, c.fmi)
@@ -121,7 +125,6 @@ class Scenario:
         try:
             fmu = FMUComponent(path, name, source=str(self.path))
             if c.parameter_set:
-                from cosim.lumped import parameter_sets
                 try:
                     ps = parameter_sets.get(c.parameter_set)
                 except KeyError as err:
@@ -153,7 +156,6 @@ class Scenario:
 
     def _check_components(self):
         """Every component serves a vessel end, and every FMU input has one source."""
-        from cosim.model.components.component import Link
         for name, comp in self.components.items():
             if not comp.ports:
                 raise self._err(f"component {name!r} is not joined to any vessel end",
@@ -334,8 +336,6 @@ class Scenario:
             raise self._located(err, key) from None
 
     def _port(self, e: "ComponentEnd", key: str):
-        from cosim.model.components import Port
-        from cosim.model.components.library import default_ports
         comp = self.components.get(e.component)
         if comp is None:
             raise self._err("unknown component", f"{key}.component", e.component,
@@ -426,7 +426,6 @@ class Scenario:
 def terminal_network(scen):
     """The scenario's network with its terminals as ``scen.terminals`` says (the FMU network
     is built once per scenario and kept, so its FMU instances are reused)."""
-    from cosim.model.components.library import has_native_terminals, with_fmu_terminals
     if scen.terminals not in ("fmu", "native"):
         raise InputError("unknown terminals", key="--terminals", value=scen.terminals,
                          allowed="fmu, native")
@@ -439,7 +438,6 @@ def terminal_network(scen):
 
 def _si_unit(v) -> str:
     """The SI unit (pint syntax) of an FMU variable, for reading waveforms of its values."""
-    from cosim.fmi.fmu import dimension_of
     for unit in ("Pa", "m^3/s", "m^2", "m/s", "s", "m^3", "Pa*s/m^3", "m^3/Pa"):
         if v.dimension == dimension_of(unit):
             return unit
@@ -450,7 +448,6 @@ def start(solver: NetworkSolver, initial_state: str, period, notes: list[str]):
     """Put the solver in its initial state: at rest, or the mean-flow steady state
     (:mod:`cosim.solve.initial_state`)."""
     if initial_state == "mean_flow":
-        from cosim.solve.initial_state import apply_mean_flow_state
         if not apply_mean_flow_state(solver, period):
             notes.append("initial_state mean_flow not available for these conditions; "
                          "started at rest")

@@ -34,6 +34,7 @@ from cosim.app.interrupts import Interrupted, Interrupts, signal_name
 from cosim.app.progress import heartbeat
 from cosim.core.errors import InputError, NumericalError
 from cosim.core.version import __version__
+from cosim.io.output_folder import OutputFolder
 
 EXIT = {"ok": 0, "failed": 1, "input_error": 2, "no_periodic_state": 3}
 """Exit status of `cosim run` per status of a run (interrupted: 128 + the signal's number)."""
@@ -87,7 +88,6 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
     where the kept files are; none by default: they are in the outcome and the summary).
     ``interrupts``: the command's installed signal handler (`cosim run`); a signal it notes
     stops the run as ``should_stop`` does."""
-    from cosim.io.output_folder import OutputFolder   # (function-level: start-up, as cli)
     say = say or _silent
     tell = tell or _silent
     interrupts = interrupts or Interrupts()         # (not installed: notes nothing)
@@ -177,7 +177,9 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
     finally:
         with interrupts.deferred(raise_pending=False):
             if solvers:         # the FMUs freed at once, their files removed in parallel
-                from cosim.solve.run_loop import release_components   # (loaded: run done)
+                # lazy: loaded by the run already; at the top it would load the kernels when
+                # cosim.cli imports this module
+                from cosim.solve.run_loop import release_components
                 release_components(solvers[0])
 
 
@@ -197,7 +199,7 @@ def _finish(result, scen, folder, stream, extra: dict, interrupts: Interrupts, p
         code = EXIT[result.status]
     after = []
     if result.status in ("ok", "no_periodic_state"):     # pressures, areas, velocities
-        from cosim.io.limits import result_warnings   # (start-up)
+        from cosim.io.limits import result_warnings   # lazy: numpy, once a run needs it
         after = result_warnings(result)
         extra["warnings"] = extra.get("warnings", []) + after
     draw = scen.plots and plots and result.status != "interrupted"
@@ -232,7 +234,8 @@ def _write_results(result, folder, *, interrupts: Interrupts | None = None, plot
     a signal stops at once. A signal after the run ended (while writing or drawing) is
     honoured too: summary.json then says ``interrupted`` and :class:`Interrupted` is raised
     (its ``during`` says what was being done); the data files stay."""
-    from cosim.io.results import amend_summary, write_plot, write_result  # (start-up)
+    # lazy: numpy and the kernels, once a run needs them (tests/app/test_startup_imports.py)
+    from cosim.io.results import amend_summary, write_plot, write_result
     interrupts = interrupts or Interrupts()
     with interrupts.deferred(raise_pending=False):
         written = write_result(result, folder, plots=False, **kw)

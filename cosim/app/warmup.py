@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numba
 
+from cosim.io.csv_text import csv_rows
 from cosim.model.boundary_conditions import RCR, Closed, Flow, Resistance
 from cosim.model.network import Network
 from cosim.model.vessel import Vessel
@@ -59,8 +60,7 @@ def warm_up() -> float:
         run(solver, probes=[Probe("m", 0.01, "d1")], stop=StopAtTime(2e-3), sample_interval=1e-3)
     vein = Vessel.vein("v", 0.02, 2e-3, 1e-4, 50.0)
     VesselSolver(vein, Blood(), Flow(1e-7), Closed(), order=1).advance_chunk(5)
-    from cosim.io.csv_text import csv_rows   # the results' number formatter (compiled)
-    csv_rows([[1.0]])
+    csv_rows([[1.0]])   # the results' number formatter (compiled)
     return time.perf_counter() - t0
 
 

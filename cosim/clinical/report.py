@@ -21,6 +21,7 @@ from cosim.core.errors import InputError
 
 from .config import MMHG
 from .runner import atomic_write
+from .waveforms import plot_site_waveforms, site_waveform
 
 PARAMS = ("beta", "R_p", "R_d", "R_ha", "R_pv", "R_l")
 UNITS = {"beta": "Pa/m", "R_p": "Pa s/m^3", "R_d": "Pa s/m^3", "R_ha": "Pa s/m^3",
@@ -237,7 +238,6 @@ def _figures(folder: Path, cohort, records: dict, twin) -> list[Path]:
 
     ok = {k: r for k, r in records.items() if r.get("status") in ("ok", "partial")}
     # the Doppler waveforms: the first subject's construction, and every subject's inflows
-    from .waveforms import plot_site_waveforms, site_waveform
     if cohort.subjects:
         s0 = cohort.subjects[0]
         p = folder / f"doppler_{s0.id}.png"

@@ -295,7 +295,8 @@ def _figures(folder: Path, cohort, records: dict, twin) -> list[Path]:
             if v.size:
                 ax.hist(np.log10(v), bins=12, alpha=0.6, color=color, label=chain)
         ax.set_xlabel(f"log10 {p} [{UNITS[p]}]", fontsize=8)
-    axes[0][0].legend(fontsize=7)
+    if axes[0][0].get_legend_handles_labels()[0]:     # no histogram when no subject finished
+        axes[0][0].legend(fontsize=7)
     fig.suptitle("parameter distributions" + (" (SYNTHETIC cohort)" if cohort.synthetic else ""),
                  fontsize=9)
     fig.tight_layout()

@@ -21,6 +21,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from cosim.core.errors import CosimError
+
 from . import calibrate, guard, identifiability, liver, model as modelmod, validate
 from .stiffness import eh_over_r
 
@@ -77,15 +79,16 @@ def calibrate_subject(subject, cfg=None) -> dict:
     P_C = end["P"] - R_p * end["Q"]
     Q_a = cyc.mean("hepatic_artery@end", "Q")
     try:
-        fQ_a, fQ_pv, fQ_v = liver.check_with_fmu(
-            cyc.t, P_C, R_d, p.flows["gut"], Q_a, p.liver,
-            liver_set=getattr(cfg, "liver_set", "LiverPhysiological"))
-        fmu = {"model": liver.LIVER_MODEL, "Q_a": fQ_a, "Q_pv": fQ_pv, "Q_v": fQ_v,
-               "balance": abs(fQ_v - fQ_a - fQ_pv) / fQ_v,
-               "setting": _fmu_setting(cyc.t, P_C, R_d, p.flows["gut"], Q_a, p.liver)}
-    except Exception as err:          # the FMU is optional for the calibration itself
+        check = liver.check_with_fmu(cyc.t, P_C, R_d, p.flows["gut"], Q_a, p.liver,
+                                     liver_set=getattr(cfg, "liver_set", "LiverPhysiological"))
+    except (CosimError, OSError) as err:  # the FMU is optional for the calibration itself
         fmu = {"model": liver.LIVER_MODEL, "error": f"{type(err).__name__}: {err}"}
         fQ_a = None
+    else:
+        fQ_a = check.Q_a
+        fmu = {"model": liver.LIVER_MODEL, "Q_a": check.Q_a, "Q_pv": check.Q_pv,
+               "Q_v": check.Q_v, "balance": abs(check.Q_v - check.Q_a - check.Q_pv) / check.Q_v,
+               "setting": check.setting}
     flags = guard.check(fit, meas, subject, fQ_a)
     if not fit.converged:
         flags.append("fit not converged (see notes)")
@@ -134,15 +137,6 @@ def calibrate_subject(subject, cfg=None) -> dict:
         "calibration_wall_s": time.perf_counter() - t0,
     }
     return rec
-
-
-def _fmu_setting(t, P_C, R_d, Q_pv, Q_a, lp) -> dict:
-    """What :func:`.liver.check_with_fmu` ran the liver FMU with (SI), for the SSP export
-    (``cosim calibrate --ssp``): ``R_ha = R_d``, ``R_pv``, ``R_l``, ``P_t`` (the lobes' start),
-    the inputs ``P_pv``, ``P_v`` and ``P_a``, the cycle mean of ``P_C(t)``."""
-    return {"R_ha": float(R_d), "R_pv": lp.R_pv, "R_l": lp.R_l,
-            "P_t": lp.sinusoidal_pressure(Q_a, Q_pv), "P_pv": lp.portal_pressure(Q_a, Q_pv),
-            "P_v": lp.P_v, "P_a": float(np.trapezoid(P_C, t) / (t[-1] - t[0]))}
 
 
 def calibrate_eh(r0: float) -> float:

@@ -57,13 +57,30 @@ class LiverParameters:
         return self.sinusoidal_pressure(Q_a, Q_pv) + self.R_pv * Q_pv
 
 
+@dataclass(frozen=True)
+class FMUCheck:
+    """The liver FMU's periodic cycle (:func:`check_with_fmu`): the mean flows ``Q_a``,
+    ``Q_pv``, ``Q_v`` [m^3/s], and the ``setting`` it ran with (SI; for the SSP export,
+    ``cosim calibrate --ssp``): ``R_ha = R_d``, ``R_pv``, ``R_l``, ``P_t`` (the lobes' start),
+    the inputs ``P_pv``, ``P_v`` and ``P_a``, the cycle mean of ``P_C(t)``."""
+
+    Q_a: float
+    Q_pv: float
+    Q_v: float
+    setting: dict
+
+
 def check_with_fmu(t: np.ndarray, P_arteriolar: np.ndarray, R_d: float, Q_pv: float,
-                   Q_a_mean: float, liver: LiverParameters, liver_set: str = "LiverPhysiological"):
+                   Q_a_mean: float, liver: LiverParameters,
+                   liver_set: str = "LiverPhysiological") -> FMUCheck:
     """Run ``LIVER_MODEL`` (the FMU) under the intrahepatic arterial pressure ``P_C(t)`` with
-    ``R_ha = R_d`` and the portal pressure that gives the portal flow ``Q_pv``; returns
-    ``(Q_a, Q_pv, Q_v)`` of its periodic cycle [m^3/s]."""
+    ``R_ha = R_d`` and the portal pressure that gives the portal flow ``Q_pv``; returns its
+    periodic cycle's mean flows and the setting it ran with (:class:`FMUCheck`)."""
     P_pv = liver.portal_pressure(Q_a_mean, Q_pv)
     P_t = liver.sinusoidal_pressure(Q_a_mean, Q_pv)
     params = liver_parameters(R_d, liver.R_pv, liver.R_l, P_t, liver_set)
     run = run_liver(t, P_arteriolar, P_pv, liver.P_v, params)
-    return run.Q_a, run.Q_pv, run.Q_v
+    setting = {"R_ha": float(R_d), "R_pv": liver.R_pv, "R_l": liver.R_l, "P_t": P_t,
+               "P_pv": P_pv, "P_v": liver.P_v,
+               "P_a": float(np.trapezoid(P_arteriolar, t) / (t[-1] - t[0]))}
+    return FMUCheck(run.Q_a, run.Q_pv, run.Q_v, setting)

@@ -74,10 +74,11 @@ class OrganModel:
     """One of cosim's organ models (module docstring).
 
     ``port``: the default vessel port (None: a scenario names the variables);
-    ``steady(component, port, period)``: ``(R, P_ref, start(p, q) -> initial parameters)`` or
-    None; ``twin_of``: the native end condition class this model stands in for, and
-    ``twin_parameters(cond)``: the FMU parameters of that condition; ``thresholds``: what
-    reports flag. What the model is: its section in ``docs/organ-models.md``."""
+    ``steady(component, port, period)``: ``(R, P_ref, initial)`` or None, ``initial(p, q)``
+    giving the start values of its parameters; ``twin_of``: the native end condition class
+    this model stands in for, and ``twin_parameters(cond)``: the FMU parameters of that
+    condition; ``thresholds``: what reports flag. What the model is: its section in
+    ``docs/organ-models.md``."""
 
     name: str
     port: Optional[PortSpec] = None
@@ -101,9 +102,9 @@ class OrganModel:
 def _rcr(comp, port, period):
     rp, rd, pout = (comp.parameter(k) for k in ("R_p", "R_d", "P_out"))
 
-    def start(p, q):
+    def initial(p, q):
         return {"P_C_0": pout + q * rd}
-    return rp + rd, pout, start
+    return rp + rd, pout, initial
 
 
 def _resistance(comp, port, period):
@@ -118,10 +119,10 @@ def _liver(comp, port, period):
     R = (ga + gpv + gl) / (ga * (gpv + gl))
     p_ref = (gpv * p_pv + gl * p_v) / (gpv + gl)
 
-    def start(p, q):
+    def initial(p, q):
         pt = (ga * p + gpv * p_pv + gl * p_v) / (ga + gpv + gl)
         return {"P_t_1_0": pt, "P_t_2_0": pt, "P_t_3_0": pt}
-    return R, p_ref, start
+    return R, p_ref, initial
 
 
 # ---- the records --------------------------------------------------------------------------
@@ -167,9 +168,9 @@ def twin_of(cond) -> OrganModel | None:
 
 
 def steady_state(port, period):
-    """(R [Pa s/m^3], P_ref [Pa], start(p, q) -> initial parameters) of a port in the mean-flow
-    steady state, or None: the port's model has no steady state in its record, or the port is
-    not the record's default port."""
+    """(R [Pa s/m^3], P_ref [Pa], initial(p, q) -> start values of its parameters) of a port
+    in the mean-flow steady state, or None: the port's model has no steady state in its
+    record, or the port is not the record's default port."""
     comp = port.component
     m = BY_NAME.get(comp.fmu.model_name)
     if m is None or m.steady is None or m.port is None:

@@ -112,24 +112,30 @@ def read_measured(path: Path, show: list[str]) -> list[dict]:
     shown are skipped."""
     try:
         with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
+            reader = csv.DictReader(f)
+            rows = list(reader)
+            header = reader.fieldnames or []
     except OSError as err:
         raise InputError(f"cannot read the measured data: {err.strerror or err}",
                          source=str(path), key="--measured", value=str(path),
                          allowed="a readable CSV file") from None
-    missing = [c for c in MEASURED_COLUMNS if not rows or c not in rows[0]]
+    missing = [c for c in MEASURED_COLUMNS if c not in header]
+    if not missing and not rows:
+        raise InputError("the measured data has no rows", source=str(path), key="--measured",
+                         value=str(path), allowed="a CSV with one row per measured change")
     if missing:
         raise InputError(f"the measured data lacks the columns {', '.join(missing)}",
                          source=str(path), key="--measured", value=str(path),
                          allowed="a CSV with the columns " + ", ".join(MEASURED_COLUMNS))
     out = []
-    for k, row in enumerate(rows, start=2):
+    for k, raw in enumerate(rows, start=2):
+        row = {c: (raw.get(c) or "").strip() for c in MEASURED_COLUMNS}   # a short row: ""
         if row["quantity"] not in show:
             continue
         try:
             out.append({"quantity": row["quantity"], "x": float(row["x"]),
                         "change": float(row["change_percent"]),
-                        "sd": float(row["sd_percent"]) if row["sd_percent"].strip() else 0.0,
+                        "sd": float(row["sd_percent"]) if row["sd_percent"] else 0.0,
                         "label": row["label"]})
         except ValueError:
             raise InputError(f"line {k}: x, change_percent and sd_percent must be numbers",

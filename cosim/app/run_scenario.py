@@ -200,7 +200,9 @@ def _finish(result, scen, folder, stream, extra: dict, interrupts: Interrupts, p
     after = []
     if result.status in ("ok", "no_periodic_state"):     # pressures, areas, velocities
         from cosim.io.limits import result_warnings   # lazy: numpy, once a run needs it
-        after = result_warnings(result)
+        # a signal meanwhile is noted: the results are written, then marked interrupted
+        with interrupts.deferred(raise_pending=False):
+            after = result_warnings(result)
         extra["warnings"] = extra.get("warnings", []) + after
     draw = scen.plots and plots and result.status != "interrupted"
     outcome = RunOutcome(result.status, code, folder.given, stop_reason=result.stop.reason,

@@ -159,11 +159,17 @@ class FMUInstance:
             self._fmu.instantiate(loggingOn=self._logging, logMessage=log_message)
 
     def _call(self, name: str, *args):
+        self._alive(name)
         n = len(self.messages)
         try:
             return getattr(self._fmu, name)(*args)
         except FMICallException as e:
             raise FMUError(name, self.messages[n:] or [str(e)]) from e
+
+    def _alive(self, call: str) -> None:
+        """Refuse a call on a closed instance (its C memory is freed)."""
+        if self._fmu is None:
+            raise FMUError(call, [f"the instance of {self.md.modelName} is closed"])
 
     def _vrs(self, names: Iterable[str]) -> list[int]:
         try:
@@ -277,6 +283,7 @@ class FMUInstance:
     @property
     def address(self) -> int:
         """The instance pointer (``fmi2Component`` / ``fmi3Instance``) as an integer."""
+        self._alive("address")
         handle = self._fmu.component
         return int(handle.value if hasattr(handle, "value") else handle)
 
@@ -370,6 +377,7 @@ class Stepper:
 
     def outputs(self) -> np.ndarray:
         """The outputs' current values (a new array)."""
+        self.instance._alive(self._names[1])
         if self._fmi3:
             st = self._get(self._c, self._vr_out, self.n_out, self._val_out, self.n_out)
         else:
@@ -380,6 +388,7 @@ class Stepper:
 
     def set_inputs(self, values: Sequence[float]) -> None:
         """Set the inputs (in the order given to the stepper)."""
+        self.instance._alive(self._names[0])
         for k in range(self.n_in):
             self._val_in[k] = values[k]
         if self._fmi3:
@@ -391,6 +400,7 @@ class Stepper:
 
     def do_step(self, t: float, h: float) -> None:
         """One communication step of size ``h`` [s] from ``t`` [s]."""
+        self.instance._alive(self._names[2])
         if self._fmi3:
             st = self._do(self._c, t, h, True, *self._fargs)
             if st == 0 and (self._flags[1].value or self._flags[2].value):

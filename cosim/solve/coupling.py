@@ -103,6 +103,7 @@ class Coupling:
         self.variable_names: list[str] = []
         self.input_waveforms: list = []
         self.started = not self.components
+        self.released = False       # the FMUs freed (release_components): no more steps
 
     # -- the vessel ends at ports -----------------------------------------------------------
     def port_ends(self) -> list:

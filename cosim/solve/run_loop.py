@@ -293,6 +293,7 @@ def release_components(solver: NetworkSolver, threads: int = 16):
                  if getattr(c.fmu, "instance", None) is not None]
     if not instances:
         return
+    solver.coupling.released = True     # the compiled loop holds the freed instances' pointers
     if len(instances) == 1:
         instances[0].close()
         return

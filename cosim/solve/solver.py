@@ -32,7 +32,7 @@ import numpy as np
 from numba import set_num_threads
 
 from cosim.model.boundary_conditions import EndCondition, Periodic
-from cosim.core.errors import InputError, NumericalError
+from cosim.core.errors import CosimError, InputError, NumericalError
 from cosim.model.network import END, START, Network
 from cosim.solve.packing import pack, work_arrays
 from cosim.solve.threads import ThreadGovernor, threads_for
@@ -302,6 +302,10 @@ class NetworkSolver:
         """Start (instantiate or reset, initialize) the FMU components at the current state;
         done once, before the first step. ``should_stop``: asked before each component, a
         non-empty answer stops the start-up (returns False)."""
+        if self.coupling.released:
+            raise CosimError("this solver's FMU components were freed when its run ended "
+                             "(cosim.solve.run_loop.release_components): build a new solver "
+                             "(scenario.solver()) to run again")
         if not self.coupling.started:
             if not self.coupling.start(should_stop):
                 return False

@@ -77,3 +77,14 @@ def test_measured_rows_of_quantities_not_shown_are_skipped(tmp_path):
     rows = read_measured(data, ["mid:Q"])
     assert rows == [{"quantity": "mid:Q", "x": 1.0, "change": -20.0, "sd": 4.0, "label": "s"}]
     assert np.isfinite(rows[0]["change"])
+
+
+def test_a_short_row_or_no_rows_is_one_message(tmp_path):
+    short = tmp_path / "short.csv"
+    short.write_text("quantity,x,change_percent,sd_percent,label\nliver.P_pv,80\n")
+    with pytest.raises(InputError, match="line 2: x, change_percent and sd_percent must be numbers"):
+        read_measured(short, ["liver.P_pv"])
+    empty = tmp_path / "empty.csv"
+    empty.write_text("quantity,x,change_percent,sd_percent,label\n")
+    with pytest.raises(InputError, match="has no rows"):
+        read_measured(empty, ["liver.P_pv"])

@@ -167,3 +167,14 @@ def test_a_numerical_failure_raises_the_message_cosim_run_prints(tmp_path, capsy
     assert "radial" in str(err.value) and "CFL" in str(err.value)
     s = json.loads((tmp_path / "api" / "summary.json").read_text())
     assert s["status"] == "failed" and s["exit_code"] == 1 and s["error"] == str(err.value)
+
+
+def test_the_solver_of_a_finished_run_refuses_to_step_its_freed_fmus(tmp_path):
+    """run_scenario frees the FMUs when the run ends; the solver it returns then refuses to
+    step (its compiled loop holds the freed instances' pointers) with one clear error."""
+    sc = _scenario(tmp_path / "proj")
+    outcome = run_scenario(sc, tmp_path / "out", terminals="fmu")
+    solver = outcome.result.solver
+    assert outcome.status == "ok" and solver.components
+    with pytest.raises(CosimError, match="FMU components were freed"):
+        solver.advance(1)

@@ -108,3 +108,16 @@ def test_the_python_step_benchmark_steps_through_the_layer(fmu_path):
 
     step, cycle = step_cost(fmu_path(RCR, "2.0"), n=50)
     assert math.isfinite(step) and math.isfinite(cycle) and step > 0 and cycle > 0
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_closed_instance_refuses_every_call(fmu_path, version):
+    """After close() the C memory is freed: the named calls, the stepper and the address
+    raise FMUError instead of calling into it."""
+    fmu = FMUInstance(fmu_path(RCR, version), inputs={"Q_in": 1e-6})
+    stepper = fmu.stepper(("Q_in",), ("P_in",))
+    fmu.close()
+    for call in (lambda: fmu.step(1e-3), lambda: fmu.get("P_in"), lambda: fmu.address,
+                 lambda: stepper((1e-6,), 0.0, 1e-3), stepper.outputs):
+        with pytest.raises(FMUError, match="is closed"):
+            call()

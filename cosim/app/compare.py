@@ -109,7 +109,7 @@ def read_measured(path: Path, show: list[str]) -> list[dict]:
     """Measured relative changes to draw: a CSV with the columns ``quantity`` (a ``--show``
     name), ``x`` (on the ``--versus`` axis), ``change_percent`` (100 (after - before) /
     before), ``sd_percent`` (may be empty) and ``label`` (the study); rows of quantities not
-    shown are skipped."""
+    shown are skipped, but at least one row must be of a shown quantity."""
     try:
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
@@ -142,6 +142,11 @@ def read_measured(path: Path, show: list[str]) -> list[dict]:
                              source=str(path), key="--measured",
                              value=f"{row['x']}, {row['change_percent']}, {row['sd_percent']}",
                              allowed="numbers (sd_percent may be empty)") from None
+    if not out:                          # a typo in a quantity would draw no point at all
+        raise InputError("no measured quantity is one that is shown", source=str(path),
+                         key="--measured",
+                         value=sorted({(r.get("quantity") or "").strip() for r in rows}),
+                         allowed="rows whose quantity is a --show name: " + ", ".join(show))
     return out
 
 

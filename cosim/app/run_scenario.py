@@ -83,7 +83,8 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
     is called about every ``progress_every`` seconds of the run (``info``: ``t`` [s], ``wall``
     [s], ``period`` [s], ``change``, ``steps``, ``done``). ``should_stop()``: asked between
     pieces of the run and before each FMU starts; a non-empty answer (e.g. ``"SIGINT"``) stops
-    the run, which keeps its samples. ``say(line)``: progress lines (reading, compiling,
+    the run, which keeps its samples (exit code 130 whatever the answer says: only a signal that
+    ``interrupts`` received gives 128 + its number). ``say(line)``: progress lines (reading, compiling,
     building; none by default); ``tell(line)``: the lines `cosim run` always prints (warnings,
     where the kept files are; none by default: they are in the outcome and the summary).
     ``interrupts``: the command's installed signal handler (`cosim run`); a signal it notes

@@ -88,3 +88,9 @@ def test_a_short_row_or_no_rows_is_one_message(tmp_path):
     empty.write_text("quantity,x,change_percent,sd_percent,label\n")
     with pytest.raises(InputError, match="has no rows"):
         read_measured(empty, ["liver.P_pv"])
+
+
+def test_measured_data_of_no_shown_quantity_is_refused(tmp_path):
+    data = _measured(tmp_path / "m.csv", [["liver.Ppv", "80", "40", "", "typo"]])
+    with pytest.raises(InputError, match="no measured quantity is one that is shown"):
+        read_measured(data, ["liver.P_pv"])

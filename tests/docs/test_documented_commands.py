@@ -191,6 +191,15 @@ def calibrated(*names):
     return check
 
 
+def model_error_cohort_of_one(work: Path, out):
+    """The block's generator ran (with --n 1: one subject now in the copy's cohort) and its
+    calibration wrote the report."""
+    rows = [ln for ln in (work / "data/cohort/model_error_cohort.csv").read_text().splitlines()
+            if ln.strip() and not ln.startswith("#")]
+    assert len(rows) == 2, rows[:3]          # the header and the one subject
+    calibrated("out/model_error/physiological.csv", "out/model_error/report.md")(work, out)
+
+
 def hepatectomy_table(work: Path, out):
     table = (work / "out" / "hepatectomy" / "comparison.md").read_text()
     rows = [ln for ln in table.splitlines() if ln.startswith("| ") and "[" in ln]
@@ -301,6 +310,9 @@ ENTRIES = (
     Entry("docs/clinical.md", "calibrate data/cohort/synthetic_cohort.csv --out out/paper --chain paper",
           edits=((r"--out out/paper", "--out out/paper --subjects SYN01 --twin 0"),),
           check=calibrated("out/paper/parameters.csv", "out/paper/validation.csv")),
+    Entry("docs/clinical.md", "--n 33 --model-error --out data/cohort",
+          edits=((r"--n 33", "--n 1"),),
+          check=model_error_cohort_of_one),
     Entry("docs/architecture.md", "IMPEDANCE = EndKind("),   # also run, and checked, by
     #                                 tests/architecture/test_new_end_kind.py
     Entry("docs/components.md", "outlet = Port(liver, flow=\"Q_a\", pressure=\"P_a\")"),

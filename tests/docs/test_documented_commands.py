@@ -1,6 +1,6 @@
 """Every documented command is a test: each fenced shell (``sh``, ``bash``, ``console``,
-``shell``) and ``python`` block of ``README.md``, ``docs/*.md`` and ``scenarios/**/README.md``
-is run here.
+``shell``) and ``python`` block of ``README.md``, ``docs/*.md``, ``scenarios/**/README.md`` and
+``data/**/README.md`` is run here.
 
 Shell blocks run through ``bash`` (``set -euo pipefail``) in a temporary copy of the checkout's
 ``scenarios/`` and ``data/`` (``fmus/`` linked), where ``.venv/bin/cosim`` and
@@ -37,7 +37,7 @@ COMMAND_LINE = re.compile(r"^\s*(\$ |\.venv/bin/|cosim |make |python3? )")
 
 def doc_files() -> list[Path]:
     return sorted({REPO / "README.md", *(REPO / "docs").glob("*.md"),
-                   *(REPO / "scenarios").rglob("README.md")})
+                   *(REPO / "scenarios").rglob("README.md"), *(REPO / "data").rglob("README.md")})
 
 
 @dataclass(frozen=True)
@@ -200,6 +200,24 @@ def model_error_cohort_of_one(work: Path, out):
     calibrated("out/model_error/physiological.csv", "out/model_error/report.md")(work, out)
 
 
+def same_first_subject(name: str):
+    """The regenerated cohort (in the copy, ``--n 1``) starts with the bundled one's header and
+    first subject (the checkout's file; comment lines, which count the subjects, aside)."""
+    def rows(path: Path) -> list[str]:
+        return [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+
+    def check(work: Path, out):
+        made, bundled = rows(work / "data/cohort" / name), rows(REPO / "data/cohort" / name)
+        assert len(made) == 2 and made == bundled[:2], (made[:2], bundled[:2])
+    return check
+
+
+def same_file(name: str):
+    def check(work: Path, out):
+        assert (work / name).read_bytes() == (REPO / name).read_bytes(), f"{name} differs"
+    return check
+
+
 def hepatectomy_table(work: Path, out):
     table = (work / "out" / "hepatectomy" / "comparison.md").read_text()
     rows = [ln for ln in table.splitlines() if ln.startswith("| ") and "[" in ln]
@@ -313,6 +331,12 @@ ENTRIES = (
     Entry("docs/clinical.md", "--n 33 --model-error --out data/cohort",
           edits=((r"--n 33", "--n 1"),),
           check=model_error_cohort_of_one),
+    Entry("data/cohort/README.md", "synthetic --n 33 --out data/cohort",
+          edits=((r"--n 33", "--n 1"),), check=same_first_subject("physiological_cohort.csv")),
+    Entry("data/cohort/README.md", "synthetic --n 33 --model-error --out data/cohort",
+          edits=((r"--n 33", "--n 1"),), check=same_first_subject("model_error_cohort.csv")),
+    Entry("data/cohort/README.md", "cosim.clinical.synthetic data/cohort/synthetic_cohort.csv",
+          check=same_file("data/cohort/synthetic_cohort.csv")),
     Entry("docs/architecture.md", "IMPEDANCE = EndKind("),   # also run, and checked, by
     #                                 tests/architecture/test_new_end_kind.py
     Entry("docs/components.md", "outlet = Port(liver, flow=\"Q_a\", pressure=\"P_a\")"),

@@ -263,16 +263,21 @@ def _markdown(rows, labels, show, flagged=()) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _figure(curves, labels, path: Path):
+def _panels(n: int, max_cols: int, size: tuple[float, float]):
+    """A figure of ``n`` panels in rows of at most ``max_cols``, each ``size`` inches: a bare
+    Figure on the Agg canvas (no pyplot, no GUI backend, nothing global to close)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-    n = len(curves)
-    cols = min(n, 3)
+    cols = min(n, max_cols)
     rows = (n + cols - 1) // cols
-    # a bare Figure on the Agg canvas: no pyplot, no GUI backend, nothing global to close
-    fig = Figure(figsize=(5.5 * cols, 3.8 * rows), layout="constrained")
+    fig = Figure(figsize=(size[0] * cols, size[1] * rows), layout="constrained")
     FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, cols, squeeze=False)
+    return fig, fig.subplots(rows, cols, squeeze=False)
+
+
+def _figure(curves, labels, path: Path):
+    n = len(curves)
+    fig, axes = _panels(n, 3, (5.5, 3.8))
     for ax, (name, series) in zip(axes.flat, curves.items()):
         scale, unit = _unit(name)
         for (t, v), label in zip(series, labels):
@@ -289,15 +294,9 @@ def _versus_figure(rows, show, axis, points, path: Path):
     """Each quantity's mean against the ``--versus`` values; a measured relative change c is
     drawn at ``base (1 + c/100)``, ``base`` the first scenario's mean (so studies of other
     species and baselines compare by their relative change)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     label, xs = axis
     n = len(show)
-    cols = min(n, 4)
-    nrows = (n + cols - 1) // cols
-    fig = Figure(figsize=(4.2 * cols, 3.4 * nrows), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(nrows, cols, squeeze=False)
+    fig, axes = _panels(n, 4, (4.2, 3.4))
     markers = "osD^v<>pPX*h"
     studies = sorted({p["label"] for p in points})
     for ax, name in zip(axes.flat, show):

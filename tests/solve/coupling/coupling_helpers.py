@@ -1,9 +1,12 @@
 """Small vessels with FMU or native terminals, shared by the co-simulation tests."""
 
+import csv
 import math
 import subprocess
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from cosim.model.boundary_conditions import RCR, Flow, PeriodicTable
 from cosim.model.components import Component, FMUComponent, Port
@@ -46,3 +49,11 @@ def build_pythonfmu(script: str, out: Path, *, state: bool = True) -> Path:
            "-d", str(out)] + (["--handle-state"] if state else [])
     subprocess.run(cmd, check=True, capture_output=True)
     return out / f"{script}.fmu"
+
+
+def csv_columns(path: Path) -> dict[str, np.ndarray]:
+    """A result CSV of cosim (header row, then numbers) as columns by name."""
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    data = np.array(rows[1:], dtype=float)
+    return {name: data[:, k] for k, name in enumerate(rows[0])}

@@ -4,26 +4,19 @@ liver. One run to its periodic state, then the intact loop's physiology against 
 the liver issue (healthy adults; sources in data/hepatectomy/physiology_intact.csv and
 docs/organ-models.md) and its blood volume."""
 
-import csv
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cosim.cli import main
+
+from coupling_helpers import csv_columns
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIO = REPO / "scenarios" / "closed_loop" / "closed_loop.yaml"
 MMHG = 133.322387415
 ML_MIN = 1e-6 / 60
-
-
-def _columns(path: Path) -> dict[str, np.ndarray]:
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    data = np.array(rows[1:], dtype=float)
-    return {name: data[:, k] for k, name in enumerate(rows[0])}
 
 
 @pytest.fixture(scope="module")
@@ -34,13 +27,13 @@ def loop(tmp_path_factory):
 
 
 def _vessel(out, name, quantity, x="x2"):
-    return _columns(out / f"{name}_{quantity}.csv")[x]
+    return csv_columns(out / f"{name}_{quantity}.csv")[x]
 
 
 @pytest.mark.slow
 def test_the_intact_loop_is_human_haemodynamics(loop):
-    heart = _columns(loop / "component_heart.csv")
-    liver = _columns(loop / "component_liver.csv")
+    heart = csv_columns(loop / "component_heart.csv")
+    liver = csv_columns(loop / "component_liver.csv")
     cardiac_output = heart["Q_ao"].mean()
     assert 4000 * ML_MIN <= cardiac_output <= 7000 * ML_MIN
     p_root = _vessel(loop, "aortic_arch_I", "P", "x0") / MMHG

@@ -5,26 +5,19 @@ delivers its flow to the liver, whose portal pressure is an output. One run to t
 state, then the ranges of a healthy adult (portal pressure 5-10 mmHg, hepatic-artery flow
 forward over the whole cycle; data/hepatectomy/physiology_intact.csv)."""
 
-import csv
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cosim.cli import main
+
+from coupling_helpers import csv_columns
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIO = REPO / "scenarios" / "paper_abdominal_aorta_liver_splanchnic.yaml"
 MMHG = 133.322387415
 ML_MIN = 1e-6 / 60
-
-
-def _columns(path: Path) -> dict[str, np.ndarray]:
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    data = np.array(rows[1:], dtype=float)
-    return {name: data[:, k] for k, name in enumerate(rows[0])}
 
 
 @pytest.fixture(scope="module")
@@ -41,8 +34,8 @@ def test_it_reaches_its_periodic_state(run):
 
 
 def test_the_gut_delivers_a_physiological_portal_vein(run):
-    liver = _columns(run / "component_liver.csv")
-    gut = _columns(run / "component_splanchnic.csv")
+    liver = csv_columns(run / "component_liver.csv")
+    gut = csv_columns(run / "component_splanchnic.csv")
     assert 5 <= liver["P_pv"].mean() / MMHG <= 10                     # portal pressure
     # the liver receives what the gut and spleen drain (the portal vein stores no net volume
     # over a periodic cycle)
@@ -53,9 +46,9 @@ def test_the_gut_delivers_a_physiological_portal_vein(run):
 
 
 def test_the_hepatic_artery_is_forward_over_the_whole_cycle(run):
-    liver = _columns(run / "component_liver.csv")
+    liver = csv_columns(run / "component_liver.csv")
     assert liver["Q_a"].min() > 0
     for x in ("x0", "x2", "x4"):
-        assert _columns(run / "hepatic_artery_Q.csv")[x].min() > 0, x
+        assert csv_columns(run / "hepatic_artery_Q.csv")[x].min() > 0, x
     share = liver["Q_a"].mean() / (liver["Q_a"].mean() + liver["Q_pv"].mean())
     assert 0.15 <= share <= 0.35                       # 20-30 % of the hepatic inflow, about

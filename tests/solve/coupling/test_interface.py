@@ -9,7 +9,7 @@ from cosim.model.boundary_conditions import Flow
 from cosim.solve.master_reference import PythonMaster
 from cosim.solve.solver import VesselSolver
 
-from coupling_helpers import BLOOD, carotid, cca_inflow, cca_solver, native_rcr, rcr_port
+from coupling_helpers import BLOOD, carotid, cca_solver, native_rcr, rcr_port
 
 
 @pytest.mark.parametrize("interface", ["implicit", "lagged"])

@@ -2,7 +2,6 @@
 that cannot save their state; such FMUs are never asked for their state."""
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -5,7 +5,6 @@ import numpy as np
 
 from cosim.io import loader
 from cosim.solve.master_reference import PythonMaster
-from cosim.solve.observers import StopAtTime
 from cosim.solve.run_loop import run
 
 from coupling_helpers import REPO

@@ -8,7 +8,6 @@ import pytest
 
 from cosim.io import loader
 from cosim.core.errors import InputError
-from cosim.solve.observers import StopAfterCycles
 from cosim.solve.run_loop import run
 
 from coupling_helpers import REPO, RCR_CCA, build_pythonfmu, cca_solver, native_rcr, rcr_port

@@ -1,21 +1,30 @@
-"""The step propagator of the FMU runtime (``cosim/lumped/c/cosim_core.c``) that works on the
-N x N blocks of ``expm([[hA, hI], [0, 0]])`` gives results bit-identical to the runtime that
-formed the full 2N x 2N matrix (commit e733ccc, before issue 15's Heart ``doStep`` speed-up).
+"""The step propagator of the FMU runtime (``cosim/lumped/c/cosim_core.c``) against the runtime of
+commit e733ccc (before issue 15's changes to it), recorded on every shipped FMU.
+
+Two changes since: (1) the propagator works on the N x N blocks of
+``expm([[hA, hI], [0, 0]])`` instead of the full 2N x 2N matrix, with the same operations in the
+same order (bit-identical on its own); (2) ``h A`` is balanced by powers of 2 before the scaling
+and squaring (``balance``), which changes the number of squarings and so the last bits: the
+Heart's ``||h A||_1`` of 1e4-1e6 (volumes beside pressures) took 16-21 squarings, which cost 1e-10
+of ``Phi``; balanced it takes none (``test_fmu_propagator_accuracy.py`` checks the step against
+an independent reference). Measured against e733ccc: the Heart within 2.8e-10 of each
+quantity's largest value over the run, SystemicBeds 2.6e-12, every other FMU bit for bit (one
+state, or already balanced). ``TOL`` bounds it.
 
 The reference ``data/propagator_e733ccc.npz`` was recorded by ``_run`` below with the FMUs of
 e733ccc (``python tests/lumped/test_fmu_propagator_bits.py --record``): every shipped FMU, FMI
 2.0 and 3.0, 600 communication steps (1 ms, then 0.1 ms, then 10 ms) with inputs that vary at
 every step around their start values, each step first tried from a saved FMU state, rolled
-back and redone (as the closed loop's trials do), and every output and state after each step.
-The comparison is on the bits (``int64`` views), not to a tolerance.
+back and redone (as the closed loop's trials do; the redo must give the trial's bits), and
+every output and state after each step.
 
 The reference of a model is keyed by its FMU's GUID, a hash of the model's generated code
-(not of the runtime). The Heart, LiverPortalFlow and SystemicBeds, whose equations changed
-after e733ccc (the baroreflex and the recruitment of issue 15), were recorded again the same
-way with their new equations built on e733ccc's runtime (``cosim/lumped/c/cosim_core.[ch]``
-of that commit in a copy of the tree, ``cosim build-fmus --out``): every case compares the old
-runtime with the new one. A model changed again later has another GUID and is skipped, naming
-it (its results changed for another reason than the runtime), until it is recorded likewise."""
+(not of the runtime). The models whose equations changed after e733ccc (issue 15's baroreflex
+and recruitment) were recorded again the same way with their new equations built on e733ccc's
+runtime (``cosim/lumped/c/cosim_core.[ch]`` of that commit in a copy of the tree, ``cosim
+build-fmus --out``): every case compares the old runtime with the new one. A model changed
+again later has another GUID and is skipped, naming it (its results changed for another
+reason than the runtime), until it is recorded likewise."""
 from __future__ import annotations
 
 import sys
@@ -28,6 +37,7 @@ from cosim.fmi.instance import FMUInstance
 
 REFERENCE = Path(__file__).parent / "data" / "propagator_e733ccc.npz"
 FMUS = Path(__file__).resolve().parents[2] / "fmus"
+TOL = 1e-9    # of each quantity's largest magnitude over the run
 STEPS = [1e-3] * 300 + [1e-4] * 250 + [1e-2] * 50
 CASES = [(v, p.name) for v in ("fmi2", "fmi3") for p in sorted((FMUS / v).glob("*.fmu"))]
 
@@ -68,7 +78,7 @@ def _key(version: str, name: str) -> str:
 
 
 @pytest.mark.parametrize("version,name", CASES, ids=[_key(*c) for c in CASES])
-def test_propagator_bit_identical(version, name):
+def test_propagator_matches_the_old_runtime(version, name):
     ref = np.load(REFERENCE)
     key = _key(version, name)
     assert f"{key}:rows" in ref.files, f"{key} has no reference in {REFERENCE.name}"
@@ -78,9 +88,12 @@ def test_propagator_bit_identical(version, name):
                     f"{ref[f'{key}:guid']}): its results are not the runtime's alone")
     want = ref[f"{key}:rows"]
     assert rows.shape == want.shape
-    diff = np.argwhere(rows.view(np.int64) != want.view(np.int64))
-    assert diff.size == 0, (f"{key}: {len(diff)} values differ in their bits, first at step "
-                            f"{diff[0][0]}: {rows[tuple(diff[0])]!r} != {want[tuple(diff[0])]!r}")
+    scale = np.max(np.abs(want), axis=0)
+    off = np.abs(rows - want) > TOL * scale
+    diff = np.argwhere(off | (np.isnan(rows) != np.isnan(want)))
+    assert diff.size == 0, (f"{key}: {len(diff)} values differ by more than {TOL:g} of their "
+                            f"scale, first at step {diff[0][0]}: {rows[tuple(diff[0])]!r} != "
+                            f"{want[tuple(diff[0])]!r}")
 
 
 def _record() -> None:

@@ -884,8 +884,47 @@ static int solve_top(double* d, double* r, int* piv) {
   return 0;
 }
 
+/* Diagonal balancing of x (n x n, column-major) in place by powers of 2: x <- D^-1 x D with
+ * D = diag(2^ex[i]), the radix-2 iteration of Parlett & Reinsch (1969; LAPACK's dgebal,
+ * job 'S'): for each i in turn, the power of 2 f that brings the off-diagonal norms of column i
+ * (times f) and row i (over f) closest is applied when it cuts their sum below 0.95 of what it
+ * was, until a sweep changes nothing. Scaling by a power of 2 is exact, so x is the same
+ * operator in other units of the states: a state in m^3 beside one in Pa makes ||h A||_1 of
+ * the heart 1e4-1e6 where its spectral radius is below 0.1, and the squarings of phi_pade
+ * follow the norm. The scales are kept within 2^-256 .. 2^256. */
+static void balance(double* x, int* ex) {
+  const int n = CM_NX;
+  int i, j, done = 0, sweeps = 0;
+  for (i = 0; i < n; i++) ex[i] = 0;
+  while (!done && sweeps++ < 64) {
+    done = 1;
+    for (i = 0; i < n; i++) {
+      double c = 0.0, r = 0.0, s;
+      int k = 0;
+      for (j = 0; j < n; j++)
+        if (j != i) { c += fabs(x[j + i * n]); r += fabs(x[i + j * n]); }
+      if (c == 0.0 || r == 0.0) continue;
+      s = c + r;
+      /* c, r: the column's and the row's norms after the scaling by 2^k */
+      while (c < 0.5 * r && ex[i] + k < 256) { c *= 2.0; r *= 0.5; k++; }
+      while (c > 2.0 * r && ex[i] + k > -256) { c *= 0.5; r *= 2.0; k--; }
+      if (k != 0 && c + r < 0.95 * s) {
+        const double f = ldexp(1.0, k), g = ldexp(1.0, -k);
+        done = 0;
+        ex[i] += k;
+        for (j = 0; j < n; j++) {
+          x[j + i * n] *= f;  /* column i times 2^k */
+          x[i + j * n] *= g;  /* row i over 2^k (x_ii unchanged) */
+        }
+      }
+    }
+  }
+}
+
 /* phi = h phi1(h A) (n x n, n = CM_NX) from jfx = A = df/dx; w: CM_NW n x n blocks of scratch. 0, or -1
- * if the exponential cannot be computed (a value not finite, a singular denominator). */
+ * if the exponential cannot be computed (a value not finite, a singular denominator). h A is
+ * balanced first (balance): with B = D^-1 h A D, h phi1(h A) = D (h phi1(B)) D^-1 exactly, and
+ * the squarings follow ||B||_1. */
 static int phi_pade(double h, const double* jfx, double* phi, double* w, int* piv) {
   const int n = CM_NX;
   /* Pade [6/6] coefficients c_k = (2q-k)! q! / ((2q)! k! (q-k)!), q = 6 */
@@ -901,8 +940,10 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
   double* t = w + 8 * nn;    /* a squaring's [R S] (2 blocks) */
   double norm = 0.0, scale, dg;
   int i, j, k, s = 0;
+  int ex[CM_NX + 1];
   for (i = 0; i < nn; i++) x[i] = h * jfx[i];  /* h A */
   if (!all_finite(x, nn)) return -1;
+  balance(x, ex);
   for (j = 0; j < n; j++) { /* ||M||_1: the columns of h A, then those of h I */
     double col = 0.0;
     for (i = 0; i < n; i++) col += fabs(x[i + j * n]);
@@ -981,6 +1022,11 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
     sw = r; r = t; t = sw;
   }
   if (!all_finite(r, 2 * nn)) return -1;
-  for (i = 0; i < nn; i++) phi[i] = r[nn + i];
+  {
+    double up[CM_NX + 1], down[CM_NX + 1];  /* 2^ex[i], 2^-ex[i]: exact products */
+    for (i = 0; i < n; i++) { up[i] = ldexp(1.0, ex[i]); down[i] = ldexp(1.0, -ex[i]); }
+    for (j = 0; j < n; j++) /* D (h phi1(B)) D^-1 */
+      for (i = 0; i < n; i++) phi[i + j * n] = r[nn + i + j * n] * up[i] * down[j];
+  }
   return 0;
 }

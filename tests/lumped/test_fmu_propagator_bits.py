@@ -22,7 +22,8 @@ The reference of a model is keyed by its FMU's GUID, a hash of the model's gener
 (not of the runtime). The models whose equations changed after e733ccc (issue 15's baroreflex
 and recruitment) were recorded again the same way with their new equations built on e733ccc's
 runtime (``cosim/lumped/c/cosim_core.[ch]`` of that commit in a copy of the tree, ``cosim
-build-fmus --out``): every case compares the old runtime with the new one. A model changed
+build-fmus --out DIR``, then ``python tests/lumped/test_fmu_propagator_bits.py
+--rerecord-changed DIR``): every case compares the old runtime with the new one. A model changed
 again later has another GUID and is skipped, naming it (its results changed for another
 reason than the runtime), until it is recorded likewise."""
 from __future__ import annotations
@@ -105,5 +106,27 @@ def _record() -> None:
     np.savez_compressed(REFERENCE, **data)
 
 
+def _rerecord_changed(old_runtime: Path) -> list[str]:
+    """Record again, from the FMUs in ``old_runtime`` (today's models built on e733ccc's
+    runtime, module docstring), every model whose GUID no longer matches its reference."""
+    ref = dict(np.load(REFERENCE))
+    changed = []
+    for version, name in CASES:
+        key = _key(version, name)
+        guid, _ = _run(FMUS / version / name)
+        if str(ref.get(f"{key}:guid")) == guid:
+            continue
+        guid_old, rows = _run(old_runtime / version / name)
+        if guid_old != guid:
+            raise SystemExit(f"{key}: {old_runtime} has GUID {guid_old}, fmus/ has {guid}: "
+                             "build the same models on the old runtime")
+        ref[f"{key}:guid"], ref[f"{key}:rows"] = np.array(guid), rows
+        changed.append(key)
+    np.savez_compressed(REFERENCE, **ref)
+    return changed
+
+
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
     _record()
+elif __name__ == "__main__" and sys.argv[1:2] == ["--rerecord-changed"] and len(sys.argv) == 3:
+    print("recorded again on the old runtime:", _rerecord_changed(Path(sys.argv[2])))

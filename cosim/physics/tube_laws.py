@@ -55,7 +55,9 @@ def pressure(law, A, A0, k, P0):
     if law == ARTERY:
         return P0 + k * (math.sqrt(A) - math.sqrt(A0))
     a = A / A0
-    return P0 + k * (a**10 - a**-1.5)
+    a2 = a * a
+    a8 = (a2 * a2) * (a2 * a2)
+    return P0 + k * (a8 * a2 - 1.0 / (a * math.sqrt(a)))
 
 
 @njit(cache=True, inline="always")
@@ -64,7 +66,9 @@ def dp_dA(law, A, A0, k):
     if law == ARTERY:
         return 0.5 * k / math.sqrt(A)
     a = A / A0
-    return k / A0 * (10.0 * a**9 + 1.5 * a**-2.5)
+    a2 = a * a
+    a8 = (a2 * a2) * (a2 * a2)
+    return k / A0 * (10.0 * (a8 * a) + 1.5 / (a2 * math.sqrt(a)))
 
 
 @njit(cache=True, inline="always")
@@ -79,7 +83,9 @@ def pressure_integral(law, A, A0, k, rho):
     if law == ARTERY:
         return k * A * math.sqrt(A) / (3.0 * rho)
     a = A / A0
-    return k * A0 / rho * (10.0 / 11.0 * a**11 - 3.0 / math.sqrt(a) - _VEIN_PI_SHIFT)
+    a2 = a * a
+    a8 = (a2 * a2) * (a2 * a2)
+    return k * A0 / rho * (10.0 / 11.0 * (a8 * a2 * a) - 3.0 / math.sqrt(a) - _VEIN_PI_SHIFT)
 
 
 @njit(cache=True, inline="always")

@@ -44,23 +44,23 @@ def _build_table():
 _Y, _JTAB, _GTAB = _build_table()
 
 
+ALPHA_MIN = math.exp(Y_MIN)
+ALPHA_MAX = math.exp(Y_MAX)
+"""The table's range in ``alpha = A/A0``: ``[exp(Y_MIN), exp(Y_MAX)]`` (no logarithm to test it)."""
+
+
 @njit(cache=True, inline="always")
 def vein_J_in_range(alpha):
     """Whether ``alpha`` lies inside the table."""
-    if not (alpha > 0.0):
-        return False
-    y = math.log(alpha)
-    return Y_MIN <= y <= Y_MAX
+    return ALPHA_MIN <= alpha <= ALPHA_MAX
 
 
 @njit(cache=True)
 def vein_J(alpha):
     """J(alpha) (see module doc); NaN outside the table's range."""
-    if not (alpha > 0.0):
+    if not (ALPHA_MIN <= alpha <= ALPHA_MAX):
         return math.nan
-    y = math.log(alpha)
-    if y < Y_MIN or y > Y_MAX:
-        return math.nan
+    y = min(max(math.log(alpha), Y_MIN), Y_MAX)
     s = (y - Y_MIN) / _H
     j = int(s)
     if j >= _JTAB.shape[0] - 1:

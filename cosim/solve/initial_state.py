@@ -27,13 +27,61 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
 from cosim.core.errors import InputError
 from cosim.model import end_kinds
 from cosim.physics.tube_laws import VEIN, VEIN_EPS
 from cosim.solve.solver import NetworkSolver
+
+
+DENSE_NODES = 400
+"""Networks of at most this many nodes are solved dense (numpy: 1.3 MB at the limit, and no
+scipy import, about a tenth of a second of a small run's start-up); larger ones sparse."""
+
+
+def _held(N, edges, grounded) -> bool:
+    """Whether every connected part of the network holds a pressure (a fixed pressure or a
+    resistance to one): else Kirchhoff's matrix is singular, the part's pressure level
+    undetermined. This test is exact; an LU factorisation's zero pivot is not (round-off
+    leaves a tiny pivot, and the solve returns an arbitrary level)."""
+    parent = list(range(N))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a, c in edges:
+        parent[root(a)] = root(c)
+    held = {root(n) for n in grounded}
+    return all(root(n) in held for n in range(N))
+
+
+def _dense_solve(N, rows, cols, vals, b) -> np.ndarray | None:
+    """``G p = b`` with ``G`` from triplets (duplicates summed, as a sparse matrix does), or
+    None if singular."""
+    G = np.zeros((N, N))
+    np.add.at(G, (rows, cols), vals)
+    try:
+        return np.linalg.solve(G, b)
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _sparse_solve(N, rows, cols, vals, b) -> np.ndarray | None:
+    """``G p = b`` with scipy's sparse LU (a chain of 20,000 vessels would need 3.2 GB dense),
+    or None if singular."""
+    # (function-level: scipy.sparse costs ~0.1 s to import, and only large networks need it)
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.linalg import MatrixRankWarning, spsolve
+    G = coo_matrix((vals, (rows, cols)), shape=(N, N)).tocsc()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MatrixRankWarning)   # singular: NaN, refused below
+        try:
+            return np.atleast_1d(spsolve(G, b))
+        except RuntimeError:
+            return None
 
 
 def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) -> bool:
@@ -50,6 +98,8 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
     b = np.zeros(N)
     fixed: dict[int, float] = {}
     R_v = []
+    edges: list[tuple[int, int]] = []             # the vessels, as (node, node)
+    grounded: set[int] = set()                    # nodes with a resistance to a pressure
     for i, v in enumerate(net.vessels):
         a0 = v.law.A0
         kf = solver.kf[i]
@@ -61,6 +111,7 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
         R_v.append(R)
         a, c = index[net.nodes[i][0]], index[net.nodes[i][1]]
         g = 1.0 / R
+        edges.append((a, c))
         rows += (a, c, a, c)
         cols += (a, c, c, a)
         vals += (g, g, -g, -g)
@@ -85,6 +136,7 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
             rows.append(node)
             cols.append(node)
             vals.append(1.0 / st.R)
+            grounded.add(node)
             b[node] += st.P_ref / st.R
         if st.start is not None:
             starts.append((2 * i + side, node, st.start))
@@ -94,16 +146,16 @@ def apply_mean_flow_state(solver: NetworkSolver, period: float | None = None) ->
     for node, p in fixed.items():
         b[node] = p
     fixed_nodes = np.array(sorted(fixed), dtype=np.int64)
-    G = coo_matrix((np.concatenate([vals_a[free], np.ones(len(fixed_nodes))]),
-                    (np.concatenate([rows_a[free], fixed_nodes]),
-                     np.concatenate([cols_a[free], fixed_nodes]))), shape=(N, N)).tocsc()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", MatrixRankWarning)   # singular: NaN, refused below
-        try:
-            p_nodes = np.atleast_1d(spsolve(G, b))
-        except RuntimeError:
-            return False
-    if not np.all(np.isfinite(p_nodes)):
+    vals_g = np.concatenate([vals_a[free], np.ones(len(fixed_nodes))])
+    rows_g = np.concatenate([rows_a[free], fixed_nodes])
+    cols_g = np.concatenate([cols_a[free], fixed_nodes])
+    if not _held(N, edges, grounded | set(fixed)):
+        return False
+    if N <= DENSE_NODES:
+        p_nodes = _dense_solve(N, rows_g, cols_g, vals_g, b)
+    else:
+        p_nodes = _sparse_solve(N, rows_g, cols_g, vals_g, b)
+    if p_nodes is None or not np.all(np.isfinite(p_nodes)):
         return False
     A_new, Q_new = solver.A.copy(), solver.Q.copy()
     for i, v in enumerate(net.vessels):

@@ -91,3 +91,27 @@ def test_an_open_reflection_end_warm_starts_as_a_held_pressure():
             assert abs(P_out - float(v.law.P0[-1])) < 2e-6 * 1e8
         else:
             assert not ok          # a flow into a closed vessel has no steady state
+
+
+def _bifurcation(outlet2, outlet1=RCR(2e8, 2e9, 1e-10)):
+    vs = [Vessel.artery("p", 0.1, 2e-3, 3e-5, 3e7), Vessel.artery("a", 0.1, 2e-3, 1.5e-5, 4e7),
+          Vessel.artery("b", 0.1, 2e-3, 1.5e-5, 4e7)]
+    net = Network.from_nodes(vs, [("in", "j"), ("j", "o1"), ("j", "o2")],
+                             {"in": Flow(4e-6), "o1": outlet1, "o2": outlet2})
+    return NetworkSolver(net, Blood(), order=2)
+
+
+def test_the_dense_solve_of_a_small_network_is_the_sparse_one(monkeypatch):
+    """Small networks are solved dense (no scipy import at start-up), large ones sparse: the
+    same state to round-off, and a network with a part that holds no pressure (flows in and
+    out only: its level is undetermined) is refused by both."""
+    from cosim.solve import initial_state
+    states = []
+    for dense_nodes in (initial_state.DENSE_NODES, 0):
+        monkeypatch.setattr(initial_state, "DENSE_NODES", dense_nodes)
+        s = _bifurcation(Resistance(2.2e9))
+        assert apply_mean_flow_state(s)
+        states.append((s.A.copy(), s.Q.copy(), s.end_st.copy()))
+        assert not apply_mean_flow_state(_bifurcation(Flow(-1e-6), Flow(-3e-6)))
+    for dense, sparse in zip(*states):
+        np.testing.assert_allclose(dense, sparse, rtol=1e-12, atol=0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from cosim.core.errors import InputError
-from cosim.io import openbf, scenario
+from cosim.io import openbf
 from cosim.io.yaml_file import read_yaml
 
 
@@ -25,4 +25,7 @@ def load(path: str | Path, *, limits: bool = True):
                          source=str(path))
     if openbf.is_openbf(data):
         return openbf.load(path, data)
+    # (function-level: cosim's format needs its schema, pydantic, which an openBF file does not
+    # need: about a tenth of a second of its start-up)
+    from cosim.io import scenario
     return scenario.from_data(path, data, limits=limits)

@@ -63,7 +63,7 @@ from cosim.solve.observers import PeriodicState, Probe, standard_probes
 from cosim.physics.blood import Blood
 from cosim.solve.solver import CFL_LIMIT, NetworkSolver
 from cosim.model.vessel import Vessel
-from cosim.io.scenario import start, terminal_network
+from cosim.io.scenario_start import start, terminal_network
 from cosim.io.yaml_file import read_yaml
 from cosim.io.scenario_protocol import located_in
 

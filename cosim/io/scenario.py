@@ -38,9 +38,8 @@ from cosim.io.scenario_protocol import located_in
 from cosim.fmi.fmu import dimension_of
 from cosim.lumped import parameter_sets
 from cosim.model.components import Component, FMUComponent, Link, Port
-from cosim.model.components.library import (default_ports, has_native_terminals, resolve,
-                                            with_fmu_terminals)
-from cosim.solve.initial_state import apply_mean_flow_state
+from cosim.model.components.library import default_ports, resolve
+from cosim.io.scenario_start import start, terminal_network
 
 
 class EndBuilder:
@@ -423,34 +422,12 @@ class Scenario:
         return std + user
 
 
-def terminal_network(scen):
-    """The scenario's network with its terminals as ``scen.terminals`` says (the FMU network
-    is built once per scenario and kept, so its FMU instances are reused)."""
-    if scen.terminals not in ("fmu", "native"):
-        raise InputError("unknown terminals", key="--terminals", value=scen.terminals,
-                         allowed="fmu, native")
-    if scen.terminals == "native" or not has_native_terminals(scen.network):
-        return scen.network
-    if scen._fmu_network is None:
-        scen._fmu_network = with_fmu_terminals(scen.network)
-    return scen._fmu_network
-
-
 def _si_unit(v) -> str:
     """The SI unit (pint syntax) of an FMU variable, for reading waveforms of its values."""
     for unit in ("Pa", "m^3/s", "m^2", "m/s", "s", "m^3", "Pa*s/m^3", "m^3/Pa"):
         if v.dimension == dimension_of(unit):
             return unit
     return ""
-
-
-def start(solver: NetworkSolver, initial_state: str, period, notes: list[str]):
-    """Put the solver in its initial state: at rest, or the mean-flow steady state
-    (:mod:`cosim.solve.initial_state`)."""
-    if initial_state == "mean_flow":
-        if not apply_mean_flow_state(solver, period):
-            notes.append("initial_state mean_flow not available for these conditions; "
-                         "started at rest")
 
 
 def from_data(path: Path, data: dict, *, limits: bool = True) -> "Scenario":

@@ -22,14 +22,17 @@ def test_the_help_of_cosim_run_imports_no_heavy_library():
     assert _modules(code, HEAVY) == []
 
 
-def test_an_openbf_run_without_plots_imports_no_plotting_no_units_no_fmu_build(tmp_path):
+def test_an_openbf_run_without_plots_imports_no_plotting_no_units_no_schema_no_fmu_build(
+        tmp_path):
     scenario = write_short_cca(tmp_path / "cca")
     out = tmp_path / "out"
     code = ("import cosim.cli\n"
             f"assert cosim.cli.main(['run', {str(scenario)!r}, '--out', {str(out)!r}, "
             "'--quiet', '--no-plots']) == 0")
-    watch = ("matplotlib", "pint", "casadi", "cosim.lumped.build", "fmpy", "numba")
-    # the FMU terminal (fmpy) and the kernels (numba) are used; the rest is not needed
+    watch = ("matplotlib", "pint", "casadi", "cosim.lumped.build", "pydantic", "cosim.io.schema",
+             "scipy.sparse", "fmpy", "numba")
+    # the FMU terminal (fmpy) and the kernels (numba) are used; the rest is not needed (an
+    # openBF file has no schema of cosim's format, a small network's warm start is dense)
     assert _modules(code, watch) == ["fmpy", "numba"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "ok" and summary["terminals"] == "fmu"

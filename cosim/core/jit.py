@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numba
 
+from cosim.core import kernel_cache
+
 _PKG = Path(__file__).resolve().parent.parent        # cosim/
 _SOURCES = ([_PKG / "core" / "jit.py"] + sorted((_PKG / "physics").glob("*.py"))
             + sorted((_PKG / "numerics").glob("*.py")))
@@ -40,3 +42,8 @@ prange = numba.prange
 #: OpenMP (GNU libgomp, which comes with gcc) starts a parallel region in a few microseconds;
 #: TBB took 150-600 us here, numba's own workqueue about 95 us.
 numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+
+
+# a cached kernel is loaded without numba's compiler set-up (cosim/core/kernel_cache.py: that
+# module is not hashed above, as it changes no compiled code)
+kernel_cache.install()

@@ -39,3 +39,54 @@ def test_the_first_runs_after_the_set_up_compile_nothing(tmp_path):
         proc = python(code, env={"NUMBA_DEBUG_CACHE": "1"})
         assert "[cache] data loaded" in proc.stdout
         assert "saved" not in proc.stdout, (scenario.name, terminals, proc.stdout[-2000:])
+
+
+def _cca_run_code(scenario, out, *, numba_path: bool) -> str:
+    restore = ("import numba.core.caching, cosim.core.jit, cosim.core.kernel_cache as k\n"
+               "numba.core.caching.Cache.load_overload = k.numba_load_overload\n"
+               if numba_path else "")
+    return (restore + "import sys, json, cosim.cli\n"
+            f"assert cosim.cli.main(['run', {str(scenario)!r}, '--out', {str(out)!r}, "
+            "'--quiet', '--no-plots']) == 0\n"
+            "print(json.dumps([m for m in ('numba.np.arraymath', 'scipy.linalg') "
+            "if m in sys.modules]))")
+
+
+def test_cached_kernels_load_without_numba_s_compiler_set_up_and_give_the_same_numbers(
+        tmp_path):
+    """cosim loads cached kernels without numba's compiler registries (cosim/core/
+    kernel_cache.py): none of them is imported by a run, whose files are byte for byte those of
+    a run that loads its kernels numba's own way (which imports them)."""
+    import json
+    scenario = write_short_cca(tmp_path / "cca")
+    seen = {}
+    for numba_path in (False, True):
+        out = tmp_path / f"out_{numba_path}"
+        proc = python(_cca_run_code(scenario, out, numba_path=numba_path))
+        seen[numba_path] = json.loads(proc.stdout.splitlines()[-1])
+    assert seen == {False: [], True: ["numba.np.arraymath", "scipy.linalg"]}
+    fast, numba_own = tmp_path / "out_False", tmp_path / "out_True"
+    data = sorted(p.name for p in fast.glob("*.csv"))
+    assert len(data) >= 5 and data == sorted(p.name for p in numba_own.glob("*.csv"))
+    for name in data:
+        assert (fast / name).read_bytes() == (numba_own / name).read_bytes(), name
+
+
+def test_a_kernel_compiled_after_cached_loads_gets_numba_s_whole_compiler(tmp_path):
+    """After a run has loaded its kernels from the cache, a kernel that is not in the cache
+    compiles with every registry (numpy's reductions, allocation through numba's runtime) and
+    a cached kernel called afterwards still runs."""
+    scenario = write_short_cca(tmp_path / "cca")
+    code = (_cca_run_code(scenario, tmp_path / "out", numba_path=False) + "\n"
+            "import math, numba, numpy as np\n"
+            "from cosim.core.jit import njit\n"
+            "@njit\n"
+            "def total(x):\n    return np.sum(x) + math.sqrt(x[0])\n"
+            "@numba.njit\n"
+            "def ramp(n):\n    out = np.zeros(n)\n"
+            "    for i in range(n):\n        out[i] = i\n    return out\n"
+            "from cosim.numerics.kinetic import max_wave_speed\n"
+            "a = np.full(4, 1e-5)\n"
+            "c = max_wave_speed(a, np.zeros(4), 0, a, np.full(4, 1e8), 1060.0)\n"
+            "print(total(np.array([4.0, 1.0])), ramp(3).tolist(), c > 0)")
+    assert python(code).stdout.splitlines()[-1] == "7.0 [0.0, 1.0, 2.0] True"

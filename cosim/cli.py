@@ -67,13 +67,20 @@ def cmd_run(args) -> int:
     def tell(msg: str):
         print(msg, file=sys.stderr, flush=True)
 
+    def summary_line(outcome):
+        """How the run ended, printed once the data files are in place (before the plot)."""
+        result = outcome.result
+        say(f"{result.stop.reason}; wall time {result.wall_time:.2f} s")
+        for w in outcome.result_warnings:
+            tell(f"cosim: warning: {w}")
+
     with interrupts.installed():
         from cosim.app.run_scenario import run_scenario   # (function-level: start-up)
         outcome = run_scenario(args.scenario, args.out, threads=args.threads,
                                terminals=args.terminals, plots=not args.no_plots,
                                force=args.force, limits=not args.no_limits,
                                progress=None if args.quiet else _progress, say=say, tell=tell,
-                               interrupts=interrupts)
+                               interrupts=interrupts, written=summary_line)
     given, code = outcome.folder, outcome.exit_code
     if outcome.interrupted_during in ("writing the results", "drawing waveforms.png"):
         print(f"cosim: interrupted by {signal_name(code - 128)} while "
@@ -87,9 +94,6 @@ def cmd_run(args) -> int:
     if outcome.interrupted_during == "the start":
         return code
     result = outcome.result
-    say(f"{result.stop.reason}; wall time {result.wall_time:.2f} s")
-    for w in outcome.result_warnings:
-        print(f"cosim: warning: {w}", file=sys.stderr, flush=True)
     say(f"wrote {len(outcome.files)} files to {given}/")
     if code == 3:
         print(f"cosim: {result.stop.reason}: the last cycle is not periodic to the requested "

@@ -73,7 +73,8 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
                  limits: bool = True, progress: Callable[[dict], None] | None = None,
                  progress_every: float = 2.0, should_stop: Callable[[], str | None] | None = None,
                  say: Say | None = None, tell: Say | None = None,
-                 interrupts: Interrupts | None = None) -> RunOutcome:
+                 interrupts: Interrupts | None = None,
+                 written: Callable[[RunOutcome], None] | None = None) -> RunOutcome:
     """Run the scenario file ``path`` into the folder ``out`` (the module doc).
 
     ``threads`` (a number or ``"auto"``) and ``terminals`` (``"fmu"``, ``"native"``) override
@@ -88,7 +89,9 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
     building; none by default); ``tell(line)``: the lines `cosim run` always prints (warnings,
     where the kept files are; none by default: they are in the outcome and the summary).
     ``interrupts``: the command's installed signal handler (`cosim run`); a signal it notes
-    stops the run as ``should_stop`` does."""
+    stops the run as ``should_stop`` does. ``written(outcome)``: called once the data files
+    and ``summary.json`` of a run that ended are in place, before ``waveforms.png`` is drawn
+    (`cosim run` prints its summary line there); ``outcome.files`` are the data files."""
     say = say or _silent
     tell = tell or _silent
     interrupts = interrupts or Interrupts()         # (not installed: notes nothing)
@@ -174,7 +177,7 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
             folder.discard_temporaries()
             raise
         return _finish(result, scen, folder, stream, extra, interrupts, plots, wall0,
-                       t_prepared)
+                       t_prepared, written)
     finally:
         with interrupts.deferred(raise_pending=False):
             if solvers:         # the FMUs freed at once, their files removed in parallel
@@ -189,8 +192,10 @@ def _silent(line: str):
 
 
 def _finish(result, scen, folder, stream, extra: dict, interrupts: Interrupts, plots: bool,
-            wall0: float, t_prepared: float) -> RunOutcome:
-    """Write the files of a run that ended (complete or interrupted) and say how it ended."""
+            wall0: float, t_prepared: float,
+            written: Callable[[RunOutcome], None] | None = None) -> RunOutcome:
+    """Write the files of a run that ended (complete or interrupted) and say how it ended
+    (``written``: as :func:`run_scenario`'s)."""
     phases = {"prepare": t_prepared - wall0, **result.extra.get("phases_wall_s", {}),
               "run": result.wall_time}
     extra["phases_wall_s"] = phases
@@ -210,9 +215,16 @@ def _finish(result, scen, folder, stream, extra: dict, interrupts: Interrupts, p
                          interrupted_during="the run" if result.status == "interrupted" else None,
                          warnings=list(extra.get("warnings", [])), result_warnings=after,
                          result=result)
+
+    def data_written(files: list[Path]):
+        if written is not None:
+            outcome.files = list(files)
+            outcome.summary = _read_summary(folder)
+            written(outcome)
+
     try:
         outcome.files = _written(_write_results, result, folder, interrupts=interrupts,
-                                 plots=draw, stream=stream,
+                                 plots=draw, stream=stream, data_written=data_written,
                                  extra_summary={**extra, "exit_code": code})
     except Interrupted as err:      # while writing or drawing: the data files are kept
         outcome.status, outcome.exit_code = "interrupted", err.exit_code
@@ -232,10 +244,10 @@ def _read_summary(folder) -> dict:
 
 
 def _write_results(result, folder, *, interrupts: Interrupts | None = None, plots: bool,
-                   **kw):
-    """The data files and summary.json (a signal meanwhile waits), then waveforms.png, which
-    a signal stops at once. A signal after the run ended (while writing or drawing) is
-    honoured too: summary.json then says ``interrupted`` and :class:`Interrupted` is raised
+                   data_written: Callable[[list[Path]], None] | None = None, **kw):
+    """The data files and summary.json (a signal meanwhile waits), ``data_written(files)``,
+    then waveforms.png, which a signal stops at once. A signal after the run ended (while
+    writing or drawing) is honoured too: summary.json then says ``interrupted`` and :class:`Interrupted` is raised
     (its ``during`` says what was being done); the data files stay."""
     # lazy: numpy and the kernels, once a run needs them (tests/app/test_startup_imports.py)
     from cosim.io.results import amend_summary, write_plot, write_result
@@ -248,6 +260,8 @@ def _write_results(result, folder, *, interrupts: Interrupts | None = None, plot
     try:
         if interrupts.signum is not None:
             raise Interrupted(interrupts.signum)
+        if data_written is not None:
+            data_written(written)
         if plots and result.series.n > 1:
             what = "drawing waveforms.png"
             written += write_plot(result, folder)

@@ -375,11 +375,26 @@ def _json_default(o):
     return str(o)
 
 
+PLOT_DPI = 100
+NICE_STEPS = [1, 2, 2.5, 5, 10]
+"""Tick spacings (times a power of ten) of the plots' axes."""
+PNG_COMPRESSION = 1
+"""zlib level of ``waveforms.png``: 1 encodes in about a third of the default 6's time, and a
+plot of lines on white compresses nearly as well."""
+
+
 def plot_waveforms(result: RunResult, path: Path):
-    """Waveforms over the last cycle, the pressure range along the network, the history."""
+    """Waveforms over the last cycle, the pressure range along the network, the history; with
+    components, their flows and pressures. Pressures in mmHg, flows in ml/s, times in s.
+
+    Drawn on a bare Figure on the Agg canvas (no pyplot, no GUI backend, nothing global to
+    close), with fixed margins (a layout engine draws every text twice), titles at a fixed
+    height (else each is placed clear of the axes' decorations, measured first) and at most
+    five or six ticks an axis (each tick is two lines and a text to lay out and render)."""
     from matplotlib import colormaps
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     series = result.series
     sl = result.last_cycle()
@@ -392,26 +407,35 @@ def plot_waveforms(result: RunResult, path: Path):
     curves += [(p.name, f"{p.name} ({p.vessel}, x = {100 * p.x:.3g} cm)")
                for p in result.probes if "@x" not in p.name]
     comps = result.components is not None and result.components.n == series.n
-    # a bare Figure on the Agg canvas: no pyplot, no GUI backend, nothing global to close
-    # fixed margins (room for rotated vessel names under the third panel): a layout engine
-    # would draw every text twice, about half the plot's time
-    fig = Figure(figsize=(20, 8.8 if comps else 4.6))
-    FigureCanvasAgg(fig)
-    fig.subplots_adjust(left=0.04, right=0.99, wspace=0.22, top=0.86 if not comps else 0.92,
-                        bottom=0.25 if not comps else 0.07, hspace=0.6)
-    if comps:
-        grid = fig.subplots(2, 4)
-        axes, extra = grid[0], grid[1]
+    counters = result.solver.counters().get("components", {}) if comps else {}
+    lines = [f"{name}: {c['model']} (FMI {c['fmi_version']}, {c['interface']}), "
+             f"{c['steps']} steps, {c['trial_steps']} trial steps" for name, c in
+             list(counters.items())[:8]]
+    if comps:       # two rows of three: the vessels' four panels, the components' two
+        fig = Figure(figsize=(15, 8.4))
+        grid = fig.subplots(2, 3)
+        axes, extra = [grid[0, 0], grid[0, 1], grid[0, 2], grid[1, 0]], grid[1, 1:]
+        bottom = 0.12 + 0.013 * len(lines)          # room for the components' lines below
+        fig.subplots_adjust(left=0.05, right=0.99, wspace=0.22, top=0.93, bottom=bottom,
+                            hspace=0.5 if 1 < len(vessels) <= 12 else 0.42)   # names below
+        fig.text(0.05, bottom - 0.075, "\n".join(lines), va="top", fontsize=7,
+                 family="monospace")
     else:
-        axes = fig.subplots(1, 4)
+        fig = Figure(figsize=(17, 4.6))
+        axes, extra = fig.subplots(1, 4), []
+        fig.subplots_adjust(left=0.045, right=0.99, wspace=0.24, top=0.86, bottom=0.25)
+    FigureCanvasAgg(fig)
     colors = colormaps["viridis"](np.linspace(0, 0.9, max(len(curves), 1)))
+    P_all = series.values("P")
     for (name, label), col in zip(curves, colors):
         j = names.index(name)
-        axes[0].plot(t, series.values("P")[sl, j] / MMHG, color=col, label=label)
+        axes[0].plot(t, P_all[sl, j] / MMHG, color=col, label=label)
         axes[1].plot(t, series.values("Q")[sl, j] * 1e6, color=col, label=label)
-    axes[0].set(xlabel="time in last cycle [s]", ylabel="pressure [mmHg]",
-                title="pressure at mid-length" + (" and probes" if len(curves) > len(shown) else ""))
-    axes[1].set(xlabel="time in last cycle [s]", ylabel="flow [ml/s]", title="flow")
+    probes = " and probes" if len(curves) > len(shown) else ""
+    axes[0].set(xlabel="time in last cycle [s]", ylabel="pressure [mmHg]")
+    axes[0].set_title("pressure at mid-length" + probes, y=1.0)
+    axes[1].set(xlabel="time in last cycle [s]", ylabel="flow [ml/s]")
+    axes[1].set_title("flow at mid-length" + probes, y=1.0)
     axes[0].legend(fontsize=6, ncol=1 + len(curves) // 8)
     # pressure along the network: min, mean, max over the last cycle at x0..x4 of each vessel
     pos, lo, mean, hi, ticks = [], [], [], [], []
@@ -419,7 +443,7 @@ def plot_waveforms(result: RunResult, path: Path):
         cols = [f"{v}@x{i}" for i in range(5)]
         if not all(c in names for c in cols):
             continue
-        P = series.values("P")[sl][:, [names.index(c) for c in cols]] / MMHG
+        P = P_all[sl][:, [names.index(c) for c in cols]] / MMHG
         pos.extend(list(k + np.linspace(0, 0.8, 5)) + [np.nan])   # NaN: no line between vessels
         lo.extend(list(P.min(0)) + [np.nan])
         mean.extend(list(P.mean(0)) + [np.nan])
@@ -428,36 +452,34 @@ def plot_waveforms(result: RunResult, path: Path):
     if pos:
         axes[2].fill_between(pos, lo, hi, alpha=0.3, step=None, label="min-max")
         axes[2].plot(pos, mean, ".-", ms=3, label="mean")
-        if len(vessels) <= 12:
+        if len(vessels) == 1:
+            axes[2].set_xticks(ticks, [f"{vessels[0]} (x = 0 .. L)"], fontsize=7)
+        elif len(vessels) <= 12:
             axes[2].set_xticks(ticks, vessels, rotation=45, ha="right", fontsize=7)
         axes[2].legend(fontsize=7)
-    axes[2].set(ylabel="pressure [mmHg]", title="pressure along the network (last cycle)",
+    axes[2].set(ylabel="pressure [mmHg]",
                 xlabel="vessel (x = 0 .. L within each)" if len(vessels) > 12 else "")
+    axes[2].set_title("pressure along the network (last cycle)", y=1.0)
     first = names.index(f"{vessels[0]}@x2") if f"{vessels[0]}@x2" in names else 0
     every = max(1, series.n // 100_000)   # a long history is drawn from every k-th sample
-    axes[3].plot(series.t[::every], series.values("P")[::every, first] / MMHG, lw=0.8)
-    axes[3].set(xlabel="time [s]", ylabel="pressure [mmHg]",
-                title=f"whole run at {names[first]}")
-    for ax in axes:
-        ax.grid(alpha=0.3)
+    axes[3].plot(series.t[::every], P_all[::every, first] / MMHG, lw=0.8)
+    axes[3].set(xlabel="time [s]", ylabel="pressure [mmHg]")
+    axes[3].set_title(f"whole run at {names[first]}", y=1.0)
     if comps:
         flows, pressures = _component_curves(result)
-        for ax, curves_, scale, unit, what in (
-                (extra[0], flows, 1e6, "ml/s", "flows"),
-                (extra[1], pressures, 1 / MMHG, "mmHg", "pressures")):
+        for ax, curves_, scale, what, unit in (
+                (extra[0], flows, 1e6, "flow", "ml/s"),
+                (extra[1], pressures, 1 / MMHG, "pressure", "mmHg")):
             for label, vals in curves_:
                 ax.plot(t, vals[sl] * scale, label=label)
-            ax.set(xlabel="time in last cycle [s]", ylabel=f"[{unit}]",
-                   title=f"components: {what}")
+            ax.set(xlabel="time in last cycle [s]", ylabel=f"{what} [{unit}]")
+            ax.set_title(f"components: {what}s", y=1.0)
             if curves_:
                 ax.legend(fontsize=6)
-            ax.grid(alpha=0.3)
-        for ax in extra[2:]:
-            ax.axis("off")
-        counters = result.solver.counters().get("components", {})
-        lines = [f"{name}: {c['model']} (FMI {c['fmi_version']}, {c['interface']}), "
-                 f"{c['steps']} steps, {c['trial_steps']} trial steps" for name, c in
-                 list(counters.items())[:8]]
-        extra[2].text(0, 1, "\n".join(lines), va="top", fontsize=7, family="monospace")
+    for ax in list(axes) + list(extra):
+        ax.grid(alpha=0.3)
+        ax.yaxis.set_major_locator(MaxNLocator(5, steps=NICE_STEPS))
+        if ax is not axes[2]:
+            ax.xaxis.set_major_locator(MaxNLocator(6, steps=NICE_STEPS))
     fig.suptitle(result.stop.reason, fontsize=9)
-    fig.savefig(path, dpi=100, format="png")
+    fig.savefig(path, dpi=PLOT_DPI, format="png", pil_kwargs={"compress_level": PNG_COMPRESSION})

@@ -266,6 +266,19 @@ def periodic_ibif(work: Path, out):
     assert s["status"] in ("ok", "no_periodic_state") and s["network"]["vessels"] == 3
 
 
+def import_times(work: Path, out):
+    """docs/solver.md's `python -X importtime` of a cca run: the top lines printed, numba's
+    among them, and none of what such a run must not import (tests/app/test_startup_imports.py)."""
+    top = [ln for ln in out.stdout.splitlines() if ln.startswith("import time:")]
+    assert len(top) == 12 and any(ln.endswith("| numba") or ln.endswith("| cosim.app.warmup")
+                                  for ln in top), out.stdout
+    assert (work / "out" / "cca" / "summary.json").is_file()
+    modules = {ln.rsplit("|", 1)[-1].strip()
+               for ln in (work / "importtime.txt").read_text().splitlines() if "|" in ln}
+    assert "numba" in modules and not modules & {"matplotlib", "pydantic", "scipy.sparse",
+                                                 "pint", "numba.np.arraymath"}, sorted(modules)
+
+
 @dataclass(frozen=True)
 class Instead:
     """A line of a block that cannot run here: removed from the script, checked otherwise."""
@@ -349,6 +362,7 @@ ENTRIES = (
           check=hepatectomy_table),
     Entry("scenarios/boileau2015/README.md", "cosim run scenarios/boileau2015/ibif.yaml",
           check=periodic_ibif),
+    Entry("docs/solver.md", "-X importtime -m cosim.cli run", check=import_times),
     # the intact loop and the 90 % resection, 3 cycles each (the seven to their periodic
     # state take minutes: tests/solve/coupling/test_hepatectomy_closed_loop.py runs three)
     Entry("docs/hepatectomy.md", "--versus \"resection [%]=0,30,50,70,75,80,90\"",

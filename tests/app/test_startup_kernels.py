@@ -74,8 +74,8 @@ def test_cached_kernels_load_without_numba_s_compiler_set_up_and_give_the_same_n
 
 def test_a_kernel_compiled_after_cached_loads_gets_numba_s_whole_compiler(tmp_path):
     """After a run has loaded its kernels from the cache, a kernel that is not in the cache
-    compiles with every registry (numpy's reductions, allocation through numba's runtime) and
-    a cached kernel called afterwards still runs."""
+    compiles with every registry (numpy's reductions, allocation through numba's runtime), a
+    cached kernel called afterwards still runs, and so does a new kernel that calls it."""
     scenario = write_short_cca(tmp_path / "cca")
     code = (_cca_run_code(scenario, tmp_path / "out", numba_path=False) + "\n"
             "import math, numba, numpy as np\n"
@@ -88,5 +88,8 @@ def test_a_kernel_compiled_after_cached_loads_gets_numba_s_whole_compiler(tmp_pa
             "from cosim.numerics.kinetic import max_wave_speed\n"
             "a = np.full(4, 1e-5)\n"
             "c = max_wave_speed(a, np.zeros(4), 0, a, np.full(4, 1e8), 1060.0)\n"
-            "print(total(np.array([4.0, 1.0])), ramp(3).tolist(), c > 0)")
-    assert python(code).stdout.splitlines()[-1] == "7.0 [0.0, 1.0, 2.0] True"
+            "@njit\n"
+            "def twice(A, Q, K):\n    return 2.0 * max_wave_speed(A, Q, 0, A, K, 1060.0)\n"
+            "print(total(np.array([4.0, 1.0])), ramp(3).tolist(), c > 0,\n"
+            "      twice(a, np.zeros(4), np.full(4, 1e8)) == 2.0 * c)")
+    assert python(code).stdout.splitlines()[-1] == "7.0 [0.0, 1.0, 2.0] True True"

@@ -247,8 +247,9 @@ def _write_results(result, folder, *, interrupts: Interrupts | None = None, plot
                    data_written: Callable[[list[Path]], None] | None = None, **kw):
     """The data files and summary.json (a signal meanwhile waits), ``data_written(files)``,
     then waveforms.png, which a signal stops at once. A signal after the run ended (while
-    writing or drawing) is honoured too: summary.json then says ``interrupted`` and :class:`Interrupted` is raised
-    (its ``during`` says what was being done); the data files stay."""
+    writing or drawing) is honoured too: summary.json then says ``interrupted`` and
+    :class:`Interrupted` is raised (its ``during`` says what was being done); the data files
+    stay."""
     # lazy: numpy and the kernels, once a run needs them (tests/app/test_startup_imports.py)
     from cosim.io.results import amend_summary, write_plot, write_result
     interrupts = interrupts or Interrupts()

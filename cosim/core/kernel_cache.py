@@ -9,8 +9,9 @@ and the arguments of a call are typed by ``typeof``, which uses no registry. Wha
 is numba's runtime (NRT), set up here as the refresh would. A real compilation (a kernel not in
 the cache, or a new signature) still gets the whole set-up: numba's compiler refreshes both
 contexts itself before it types a function. :func:`install` is called by
-:mod:`cosim.core.jit`; if numba's internals are not the ones this was written for (checked on
-numba 0.68), numba's own load path stays (slower, still right).
+:mod:`cosim.core.jit`. It relies on numba's internals, so it is installed only for the numba
+releases it was checked on (``TESTED``); with any other release, or if those internals are not
+there, numba's own load path stays (slower, still right).
 """
 
 from __future__ import annotations
@@ -18,6 +19,9 @@ from __future__ import annotations
 #: numba's own ``Cache.load_overload`` (with the refresh) once :func:`install` replaced it;
 #: ``tests/app/test_startup_kernels.py`` compares the two load paths bit for bit.
 numba_load_overload = None
+
+#: numba releases (major, minor) whose cache internals this module was checked against
+TESTED = {(0, 68)}
 
 
 def _load_without_compiler_setup(self, sig, target_context):
@@ -35,9 +39,12 @@ def install() -> bool:
     if numba_load_overload is not None:
         return True
     try:
+        import numba
         from numba.core.caching import Cache
         from numba.core.runtime import rtsys
     except ImportError:
+        return False
+    if tuple(int(x) for x in numba.__version__.split(".")[:2]) not in TESTED:
         return False
     if not (hasattr(rtsys, "initialize") and all(
             hasattr(Cache, a) for a in ("load_overload", "_load_overload",

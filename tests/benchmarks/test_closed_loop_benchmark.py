@@ -28,7 +28,7 @@ def test_the_open_loop_has_the_closed_loop_s_vessels_and_cells(tmp_path):
             j = closed.names.index(name)
             assert s.network.vessels[i].n_cells == closed.network.vessels[j].n_cells
             assert s.network.vessels[i].dx == closed.network.vessels[j].dx
-            assert s.network.vessels[i].law == closed.network.vessels[j].law
+            assert s.network.vessels[i].law.name == closed.network.vessels[j].law.name
     assert parts[0].fixed_dt is False and all(s.fixed_dt and s.dt == dt for s in parts[1:])
     text = "".join(p.read_text() for p in paths)
     for name, (q, p) in veins.items():

@@ -150,16 +150,19 @@ def to_periodic_state(path: Path) -> tuple[float, int]:
 def main(quick: bool = False) -> None:
     repeats = 1 if quick else 3
     closed, n_closed, steps_closed, res = cycle_seconds(LOOP / "closed_loop.yaml", repeats)
-    opened, n_open, steps_open = 0.0, 0, []
+    opened, n_open, steps_open, walls = 0.0, 0, [], []
     with tempfile.TemporaryDirectory() as tmp:
         for path in open_loop_scenarios(Path(tmp), vein_ends(res), res.solver.dt):
             wall, n, steps, _ = cycle_seconds(path, repeats)
             opened, n_open, steps_open = opened + wall, n_open + n, steps_open + [steps]
+            walls.append(f"{wall:.3g} s")
     if n_open != n_closed:
         raise RuntimeError(f"the open loop has {n_open} cells, the closed loop {n_closed}")
     figure("closed_loop_cycle", closed, "s")
     figure("closed_loop_vessels_open_loop_cycle", opened, "s")
     figure("closed_loop_cycle_vs_open_loop", closed / opened, "ratio", ".2f", scaled=False)
+    print(f"closed_loop_vessels_open_loop_parts: {', '.join(walls)} (tree, portal vein, "
+          f"hepatic vein and vena cava)")
     print(f"closed_loop_cells: {n_closed} cells (open loop {n_open})")
     print(f"closed_loop_steps_per_cycle: {steps_closed} steps (open loop, each part: "
           f"{', '.join(map(str, steps_open))})")

@@ -73,11 +73,37 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
   trial per step is then enough: the affine model through one trial point with the exact
   ``J`` is exact. The prediction is verified with a second trial every ``AFFINE_RECHECK``
   steps; a failed one returns the component to full iteration and (``n > 1``) measures ``J``
-  again. A non-linear component (the heart; the liver with its buffer response) iterates
-  every step from the last step's ``J``: two trials when its response hardly changes from one
-  step to the next (the heart in diastole), three when it does (the heart in systole: its
-  elastance changes ``J`` by about 1e-4 per step, and the first two trials update ``J`` for
-  the third to confirm the answer to ``RTOL``).
+  again.
+
+  *Non-linear components* (the heart; the liver with its buffer response or recruitment: the
+  affine test of the step's second trial failed, ``JI_NONLIN``) iterate from the last step's
+  ``J``, and the first trial starts from a **predictor**: ``x_pred = x_1 + (x_2 - x_1)`` of the
+  last step (``NUM_DX_PREV``; the stage difference changes by ``O(dt^2)`` from one step to the
+  next; ``x_1`` after a change of ``dt``). The J-solved answer ``x*`` of that trial is
+  **accepted after one trial** when its error estimate is safe:
+
+      rho * change_1 <= ACCEPT_SAFETY * RTOL   and   change_1 <= ACCEPT_JUMP * max(e_pred, RTOL),
+
+  ``change_1 = max_i |x*_i - x_pred,i| / max(|x*_i|, scale_i)`` (this step's move), ``rho``
+  (``JI_RHO``) the iteration's contraction seen on the last step that took a second trial
+  (the second trial's change over the first's: J's prediction error relative to the move, so
+  ``rho * change_1`` estimates the change a second trial would make, i.e. the error of ``x*``),
+  ``e_pred`` (``JI_PRED_ERR``) the predictor's error on the last step: a move far beyond it
+  is an event (a valve opening or closing inside the step) that the ``rho`` of smooth steps
+  does not cover. Otherwise the iteration goes on as above (and that step measures ``rho``
+  again). Every ``ACCEPT_RECHECK`` kept steps the component iterates in full from ``x_1``
+  without the predictor (the inputs then move by a whole stage difference, so that the secant
+  update keeps ``J`` up to date and the affine test and ``rho`` are measured on a real move);
+  ``rho`` is unknown (inf: no acceptance) at the start and after a change of ``dt``. The
+  steps that do not start from ``x_1`` make no affine test (``JI_NONLIN`` and ``JI_SETTLED``
+  change only on the full steps), so a linear component never takes this path and stays on
+  the exact shortcut above.
+
+  *The tolerance* ``RTOL = 1e-8`` (``PortData.tol``) is argued from the scheme's own error
+  (docs/solver.md, "Interface tolerance"): over two cycles of the closed loop, ``RTOL``
+  1e-10 -> 1e-8 moves the port pressures by at most 1e-3 Pa (2e-7 of their range) and the
+  port flows by 8e-7 of their range, while halving ``dt`` moves them by 7 Pa (7e-4) and 7e-4;
+  the exact commit keeps the loop's volume to round-off whatever ``RTOL``.
 * **commit**: the component steps from ``t_n`` with the input that the vessel actually delivered
   over the step (``x_1`` for order 1, ``(x_1 + x_2) / 2`` for Heun's order 2). For a flow port
   this is the face flow through the end, so the volume that left the vessel is the volume the
@@ -151,7 +177,8 @@ NUM_IN_F = 15      # factor from the port input to the FMU's input variable (-1:
 NUM_OUT_F = 16     # factor from the FMU's output variable to the port output (likewise)
 NUM_V_PREV = 17    # the FMU's port volume (its integral of the port flow) at the last commit
 NUM_MOVED = 18     # volume the component took in through the port over the last commit [m^3]
-NUM_SIZE = 19
+NUM_DX_PREV = 19   # x_2 - x_1 of the last step (the predictor of a non-linear component)
+NUM_SIZE = 20
 
 # the Jacobian of a component (rows of PortData.comp_jinfo)
 JI_DT = 0          # the step size the Jacobian J belongs to
@@ -159,7 +186,12 @@ JI_VALID = 1       # 1: J holds an estimate for that step size; 0: measure it (f
 JI_SETTLED = 2     # consecutive steps whose second trial J predicted to AFFINE_RTOL
 JI_PREDICT = 3     # 1: this step's solve took the affine shortcut, so the commit's outputs
                    # are J's prediction from the trial (no get)
-JI_SIZE = 4
+JI_NONLIN = 4      # 1: the last affine test of the step's second trial failed (a non-linear
+                   # component: the predictor and the one-trial acceptance apply)
+JI_RHO = 5         # contraction of the interface iteration seen on the last step with a
+                   # second trial: (change of trial 2) / (change of trial 1) (inf: not seen)
+JI_PRED_ERR = 6    # the predictor's error on the last step, max |x_2 - x_pred| / scale
+JI_SIZE = 7
 
 # counters of a component (rows of PortData.comp_count)
 CNT_CALLS = 0      # FMI calls
@@ -178,7 +210,8 @@ CALL_NAMES = ("set input", "get output", "doStep", "get FMU state", "set FMU sta
 MODE_IMPLICIT = 0
 MODE_LAGGED = 1
 
-RTOL = 1e-10        # interface convergence: |x_{k+1} - x_k| <= RTOL * scale
+RTOL = 1e-8         # interface convergence: |x_{k+1} - x_k| <= RTOL * scale (PortData.tol[0];
+                    # the accuracy study of docs/solver.md, "Interface tolerance")
 MAX_TRIALS = 30
 SECANT_MIN = 1e-7   # relative input change below which the slope is not re-estimated
 AFFINE_RTOL = 1e-9  # a secant slope that repeats to this relative tolerance ...
@@ -193,6 +226,11 @@ JOINT_MAX = 20      # Newton iterations of the joint end solve before FAIL_COUPL
 JOINT_FD = 1e-6     # relative step of the ends' response dx/da
 
 # what failed in a FAIL_COUPLING (PortData.fail[1])
+ACCEPT_RECHECK = 8  # a non-linear component iterates in full (no predictor, no one-trial
+                    # acceptance) every ACCEPT_RECHECK kept steps: it re-measures JI_RHO
+ACCEPT_SAFETY = 0.25  # one trial is accepted when JI_RHO * change_1 <= ACCEPT_SAFETY * RTOL ...
+ACCEPT_JUMP = 4.0   # ... and change_1 <= ACCEPT_JUMP * max(JI_PRED_ERR, RTOL) (no event)
+
 COUPLING_TRIALS = 0  # the trials did not settle in MAX_TRIALS
 COUPLING_JOINT = 1   # the joint end solve did not converge in JOINT_MAX iterations
 COUPLING_SINGULAR = 2  # the joint end solve's matrix M was singular
@@ -233,6 +271,8 @@ class PortData(NamedTuple):
                                       failed interface solve
     probe_comp    int64[nq]           recorded variables (component inputs and outputs) at each
     probe_vr      int64[nq]           sample: component and value reference
+    tol           float64[1]          the interface tolerance RTOL (a datum, so that a study
+                                      can vary it without recompiling)
     """
 
     end_comp: np.ndarray
@@ -260,6 +300,7 @@ class PortData(NamedTuple):
     fail: np.ndarray
     probe_comp: np.ndarray
     probe_vr: np.ndarray
+    tol: np.ndarray
 
 
 def empty_ports(n_ends: int) -> PortData:
@@ -275,7 +316,7 @@ def empty_ports(n_ends: int) -> PortData:
         np.zeros(0, dtype=i64), np.zeros(0, dtype=i64),
         np.zeros((0, 2), dtype=i64), np.zeros((0, 1), dtype=f64), np.zeros(0, dtype=f64),
         np.zeros(2, dtype=i64), np.zeros(4, dtype=i64), np.zeros(0, dtype=i64),
-        np.zeros(0, dtype=i64))
+        np.zeros(0, dtype=i64), np.full(1, RTOL))
 
 
 @njit(cache=True)
@@ -440,8 +481,10 @@ def update_jacobian(ports, c, J, W, info, test):
         if test:
             if abs(slope - J[0]) <= AFFINE_RTOL * abs(J[0]):
                 info[JI_SETTLED] += 1
+                info[JI_NONLIN] = 0
             else:
                 info[JI_SETTLED] = 0
+                info[JI_NONLIN] = 1
         J[0] = slope
         return
     # the secant update of each row i that spreads its prediction error r_i over the row's
@@ -493,10 +536,12 @@ def update_jacobian(ports, c, J, W, info, test):
         if predicted:
             if tested:          # a step decided by the round-off floor alone does not count
                 info[JI_SETTLED] += 1
+                info[JI_NONLIN] = 0
         else:
             if info[JI_SETTLED] >= AFFINE_STEPS:
                 info[JI_VALID] = 0          # an affine response changed: measure J again
             info[JI_SETTLED] = 0
+            info[JI_NONLIN] = 1
 
 
 @njit(cache=True)
@@ -671,16 +716,24 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
     J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
     W = ports.comp_jac[ports.comp_jptr[c] + n * n:ports.comp_jptr[c + 1]]
     info = ports.comp_jinfo[c]
-    for p in range(p0, p1):
-        num = ports.end_num[ports.comp_end[p]]
-        num[NUM_X_TRIAL] = num[NUM_X1]
-    if info[JI_DT] != dt:       # the stepped response, and so J, depend on dt
+    same_dt = info[JI_DT] == dt
+    if not same_dt:             # the stepped response, and so J, depend on dt
         info[JI_DT] = dt
         info[JI_SETTLED] = 0
+        info[JI_RHO] = math.inf
         if n > 1:
             info[JI_VALID] = 0
     affine = cnt[CNT_STEPS] % AFFINE_RECHECK != 0 and info[JI_SETTLED] >= AFFINE_STEPS
+    # a non-linear component starts from the predictor x_1 + (x_2 - x_1 of the last step),
+    # and may stop after one trial (module doc), except every ACCEPT_RECHECK steps
+    predicted = (not affine and info[JI_NONLIN] == 1.0 and info[JI_VALID] == 1.0 and same_dt
+                 and cnt[CNT_STEPS] % ACCEPT_RECHECK != 0)
+    for p in range(p0, p1):
+        num = ports.end_num[ports.comp_end[p]]
+        num[NUM_X_TRIAL] = num[NUM_X1] + num[NUM_DX_PREV] if predicted else num[NUM_X1]
     info[JI_PREDICT] = 0
+    rtol = ports.tol[0]
+    change1 = 0.0
     worst = ports.comp_end[p0]
     for it in range(1, MAX_TRIALS + 1):
         st = _trial(ports, c, t, dt)
@@ -693,7 +746,7 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             info[JI_VALID] = 1
             info[JI_SETTLED] = 0
         elif it > 1:
-            update_jacobian(ports, c, J, W, info, it == 2)
+            update_jacobian(ports, c, J, W, info, it == 2 and not predicted)
         if n == 1:          # one port: its end alone, with the secant slope
             e = ports.comp_end[p0]
             num = ports.end_num[e]
@@ -718,7 +771,7 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             x = num[NUM_X_TRIAL]
             x_new = num[NUM_X2]
             change = abs(x_new - x)
-            if change > RTOL * max(abs(x_new), num[NUM_SCALE]):
+            if change > rtol * max(abs(x_new), num[NUM_SCALE]):
                 settled = False
             if change / max(abs(x_new), num[NUM_SCALE]) > big:
                 big = change / max(abs(x_new), num[NUM_SCALE])
@@ -726,8 +779,15 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             num[NUM_X_PREV] = x
             num[NUM_Y_PREV] = num[NUM_Y_TRIAL]
             num[NUM_X_TRIAL] = x_new
-        if settled or affine:
+        if it == 1:
+            change1 = big
+        elif it == 2 and change1 > 0.0:
+            info[JI_RHO] = big / change1
+        accept = (predicted and it == 1 and info[JI_RHO] * big <= ACCEPT_SAFETY * rtol
+                  and big <= ACCEPT_JUMP * max(info[JI_PRED_ERR], rtol))
+        if settled or affine or accept:
             info[JI_PREDICT] = 1 if affine else 0
+            _keep_predictor(ports, c, same_dt)
             return OK, it
         if it == REMEASURE_AFTER and n > 1:
             info[JI_VALID] = 0          # the secant update is not catching up: measure J
@@ -735,6 +795,22 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
     ports.fail[1] = COUPLING_TRIALS
     ports.fail[3] = worst
     return FAIL_COUPLING, MAX_TRIALS
+
+
+@njit(cache=True)
+def _keep_predictor(ports, c, same_dt):
+    """After the interface solve of component c: the error of this step's predictor
+    x_1 + NUM_DX_PREV (x_1 alone after a change of dt) against the answer x_2, relative to the
+    input's size or scale, into JI_PRED_ERR; x_2 - x_1 into NUM_DX_PREV (the next predictor)."""
+    err = 0.0
+    for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
+        num = ports.end_num[ports.comp_end[p]]
+        pred = num[NUM_X1] + num[NUM_DX_PREV] if same_dt else num[NUM_X1]
+        rel = abs(num[NUM_X2] - pred) / max(abs(num[NUM_X2]), num[NUM_SCALE])
+        if rel > err:
+            err = rel
+        num[NUM_DX_PREV] = num[NUM_X2] - num[NUM_X1]
+    ports.comp_jinfo[c, JI_PRED_ERR] = err
 
 
 @njit(cache=True)

@@ -266,7 +266,9 @@ class Coupling:
                           dtype=np.int64),
             fail=np.zeros(4, dtype=np.int64),
             probe_comp=np.array([k for k, _ in recorded], dtype=np.int64),
-            probe_vr=np.array([v.vr for _, v in recorded], dtype=np.int64))
+            probe_vr=np.array([v.vr for _, v in recorded], dtype=np.int64),
+            tol=np.full(1, P.RTOL))
+        ports.comp_jinfo[:, P.JI_RHO] = math.inf        # no interface contraction seen yet
         for e, port in ends:
             comp = port.component
             num = end_num[e]

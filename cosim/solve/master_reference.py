@@ -4,8 +4,9 @@
 one step at a time, the FMUs called through fmpy, the exchange of :mod:`cosim.numerics.ports`
 written out: the vessels' stage(s) (Heun's for order 2), at each port the implicit interface's
 trial steps with rollback until the port input settles (``|x_new - x| <= RTOL max(|x|,
-scale)``; the component's Jacobian over its ports, the joint end solve and the affine test of
-that module), then the commit step of each component with the input the vessel delivered (``x_1``,
+scale)``, ``RTOL = ports.tol[0]``; the component's Jacobian over its ports, the joint end solve,
+the affine test, and a non-linear component's predictor and one-trial acceptance of that
+module), then the commit step of each component with the input the vessel delivered (``x_1``,
 or ``(x_1 + x_2) / 2`` for order 2) and, at a port with a volume output, the conservative
 correction of the end cell's area by the volume the component received. A test oracle (the
 compiled loop must agree with it to round-off), not a production path: slow.
@@ -141,14 +142,23 @@ class PythonMaster:
         J, W = block[:n * n].reshape(n, n), block[n * n:].reshape(n, n)   # views
         info = s.ports.comp_jinfo[c]
         scale = num[ends, P.NUM_SCALE]
-        x = num[ends, P.NUM_X1].copy()
-        if info[P.JI_DT] != dt:         # J depends on dt
+        x1 = num[ends, P.NUM_X1].copy()
+        dx_prev = num[ends, P.NUM_DX_PREV].copy()
+        same_dt = info[P.JI_DT] == dt
+        if not same_dt:                 # J depends on dt
             info[P.JI_DT] = dt
             info[P.JI_SETTLED] = 0
+            info[P.JI_RHO] = math.inf
             if n > 1:
                 info[P.JI_VALID] = 0
         affine = (self.kept[c] % P.AFFINE_RECHECK != 0
                   and info[P.JI_SETTLED] >= P.AFFINE_STEPS)
+        # a non-linear component: the predictor, and one trial when its error estimate is safe
+        predicted = (not affine and info[P.JI_NONLIN] == 1 and info[P.JI_VALID] == 1
+                     and same_dt and self.kept[c] % P.ACCEPT_RECHECK != 0)
+        x = x1 + dx_prev if predicted else x1.copy()
+        rtol = s.ports.tol[0]
+        change1 = 0.0
         state = inst.get_state()
 
         def trial(xv):
@@ -174,12 +184,24 @@ class PythonMaster:
                     info[P.JI_SETTLED] = 0
                 elif it > 1:
                     self._update(J, W, info, x - x_prev, y - y_prev, x, y, y_prev, scale,
-                                 it == 2)
+                                 it == 2 and not predicted)
                 x_new = self._joint(comp, mine, J, x, y, scale, A1, Q1, t_n, dt, values)
                 change = np.abs(x_new - x) / np.maximum(np.abs(x_new), scale)
+                big = change.max()
+                if it == 1:
+                    change1 = big
+                elif it == 2 and change1 > 0.0:
+                    info[P.JI_RHO] = big / change1      # the iteration's contraction
+                accept = (predicted and it == 1
+                          and info[P.JI_RHO] * big <= P.ACCEPT_SAFETY * rtol
+                          and big <= P.ACCEPT_JUMP * max(info[P.JI_PRED_ERR], rtol))
                 x_prev, y_prev, x = x, y, x_new
-                if change.max() <= P.RTOL or affine:
+                if big <= rtol or affine or accept:
                     self.predict[c] = (x_prev, y_prev, J.copy()) if affine else None
+                    pred = x1 + dx_prev if same_dt else x1
+                    info[P.JI_PRED_ERR] = np.max(np.abs(x_new - pred)
+                                                 / np.maximum(np.abs(x_new), scale))
+                    num[ends, P.NUM_DX_PREV] = x_new - x1
                     return
                 if it == P.REMEASURE_AFTER and n > 1:
                     info[P.JI_VALID] = 0
@@ -201,6 +223,7 @@ class PythonMaster:
             if test:
                 same = abs(slope - J[0, 0]) <= P.AFFINE_RTOL * abs(J[0, 0])
                 info[P.JI_SETTLED] = info[P.JI_SETTLED] + 1 if same else 0
+                info[P.JI_NONLIN] = 0 if same else 1
             J[0, 0] = slope
             return
         r = dy - J @ dx
@@ -221,10 +244,12 @@ class PythonMaster:
             if predicted:
                 if tested:
                     info[P.JI_SETTLED] += 1
+                    info[P.JI_NONLIN] = 0
             else:
                 if info[P.JI_SETTLED] >= P.AFFINE_STEPS:
                     info[P.JI_VALID] = 0
                 info[P.JI_SETTLED] = 0
+                info[P.JI_NONLIN] = 1
 
     def step(self):
         """One step of size solver.dt (vessels, then components), as the compiled loop does."""

@@ -124,9 +124,10 @@ def test_compiled_multiport_exchange_equals_its_python_twin(tmp_path, nonlinear)
 
 def test_a_mildly_nonlinear_liver_converges_in_few_trials(tmp_path):
     """With the buffer response and recruitment on, the liver's response is not affine: it
-    iterates every step from the last step's J, in two or three trials (the response, and so
-    J, changes a little from step to step: the first two trials update J, the third confirms
-    the answer to RTOL), never more than REMEASURE_AFTER (J is not measured again)."""
+    iterates from the last step's J, its first trial at the predictor, and mostly stops after
+    that one trial (the one-trial acceptance of cosim.numerics.ports; a full iteration of two
+    or three trials every ACCEPT_RECHECK steps), never more than REMEASURE_AFTER trials (J is
+    not measured again)."""
     s = _scenario(tmp_path, OPEN, "open", nonlinear=True).solver()
     s.advance(200)
     c = _index(s, "liver")
@@ -134,18 +135,18 @@ def test_a_mildly_nonlinear_liver_converges_in_few_trials(tmp_path):
     s.advance(400)
     d = s.ports.comp_count[c] - before
     assert s.ports.comp_jinfo[c, P.JI_SETTLED] < P.AFFINE_STEPS       # not affine
-    assert d[P.CNT_TRIALS] == d[P.CNT_ITER] <= 3 * 400
+    assert d[P.CNT_TRIALS] == d[P.CNT_ITER] <= 1.5 * 400     # measured: 1.33 a step
     assert s.ports.comp_count[c, P.CNT_MAX_ITER] <= P.REMEASURE_AFTER
     # and the linear splanchnic beds next to it still settle to one trial per step
     g = _index(s, "splanchnic")
     assert s.ports.comp_jinfo[g, P.JI_SETTLED] >= P.AFFINE_STEPS
 
 
-def test_the_heart_converges_to_rtol_through_its_valve_events(tmp_path, monkeypatch):
+def test_the_heart_converges_to_rtol_through_its_valve_events(tmp_path):
     """The closed loop's heart (2 ports, non-linear): from the start of a cycle through the
     opening of the aortic valve (at 0.055 s; the first 0.07 s), the compiled loop's interface
-    result is the converged one: the twin iterating to RTOL / 100 gives the same state to well
-    within the interface tolerance, and with RTOL itself the same trial count."""
+    result is the converged one: the twin iterating to RTOL / 100 gives the same state within
+    the interface tolerance, and with RTOL itself the same trial count."""
     a = _scenario(tmp_path, CLOSED, "a", dt="1.25e-4 s").solver()
     b = _scenario(tmp_path, CLOSED, "b", dt="1.25e-4 s").solver()
     twin = PythonMaster(b)
@@ -157,16 +158,20 @@ def test_the_heart_converges_to_rtol_through_its_valve_events(tmp_path, monkeypa
     assert a.ports.comp_jinfo[h, P.JI_SETTLED] < P.AFFINE_STEPS        # never affine
     assert twin.trials["heart"] == a.ports.comp_count[h, P.CNT_TRIALS]
     assert a.ports.comp_count[h, P.CNT_MAX_ITER] <= 8
+    # the predictor and the one-trial acceptance (today's main: 3 trials a step; measured 1.5)
+    assert a.ports.comp_count[h, P.CNT_TRIALS] <= 1.7 * steps
     np.testing.assert_allclose(a.A, b.A, rtol=1e-11, atol=0)
     c = _scenario(tmp_path, CLOSED, "c", dt="1.25e-4 s").solver()
     tight = PythonMaster(c)
-    monkeypatch.setattr(P, "RTOL", P.RTOL / 100)
+    c.ports.tol[0] = P.RTOL / 100
     for _ in range(steps):
         tight.step()
     assert tight.trials["heart"] > twin.trials["heart"]     # it did iterate further
     qscale = np.max(np.abs(a.Q))
-    assert np.max(np.abs(a.Q - c.Q)) < 1e-10 * qscale       # measured: 3e-12
-    np.testing.assert_allclose(a.A, c.A, rtol=1e-11, atol=0)   # measured: 3e-13
+    # within the interface tolerance (RTOL of the port inputs' scales, about 10 qscale here;
+    # measured with RTOL = 1e-8 and the one-trial acceptance: 6.7 RTOL qscale, A 0.45 RTOL)
+    assert np.max(np.abs(a.Q - c.Q)) < 20 * P.RTOL * qscale
+    np.testing.assert_allclose(a.A, c.A, rtol=2 * P.RTOL, atol=0)
 
 
 @pytest.mark.parametrize("what", [P.COUPLING_JOINT, P.COUPLING_SINGULAR, P.COUPLING_TRIALS])

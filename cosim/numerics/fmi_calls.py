@@ -152,6 +152,33 @@ def fmi_get(version, fn, inst, vr, scratch):
 
 
 @njit(cache=True)
+def fmi_set_many(version, fn, inst, vrs, values, lo, n):
+    """Set ``n`` real inputs in one call: value references ``vrs[lo:lo+n]`` (uint32 array) to
+    ``values[lo:lo+n]`` (float64 array); FMI passes arrays (``fmi2SetReal(c, vr, nvr,
+    value)``), so a component's inputs cost one call, not one each. Returns the status."""
+    if n == 0:
+        return 0
+    vr = vrs.ctypes.data + 4 * lo
+    val = values.ctypes.data + 8 * lo
+    if version == FMI2:
+        return _c_p_p_n_p(fn[FN_SET], inst, vr, n, val)
+    return _c_p_p_n_p_n(fn[FN_SET], inst, vr, n, val, n)
+
+
+@njit(cache=True)
+def fmi_get_many(version, fn, inst, vrs, values, lo, n):
+    """Read ``n`` real variables in one call: value references ``vrs[lo:lo+n]`` (uint32) into
+    ``values[lo:lo+n]``. Returns the status."""
+    if n == 0:
+        return 0
+    vr = vrs.ctypes.data + 4 * lo
+    val = values.ctypes.data + 8 * lo
+    if version == FMI2:
+        return _c_p_p_n_p(fn[FN_GET], inst, vr, n, val)
+    return _c_p_p_n_p_n(fn[FN_GET], inst, vr, n, val, n)
+
+
+@njit(cache=True)
 def fmi_step(version, fn, inst, t, h, scratch):
     """One communication step from ``t`` [s] of size ``h`` [s]; returns the status. An FMI 3.0
     step that returns early (``earlyReturn``) or asks to terminate counts as Discard."""

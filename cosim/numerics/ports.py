@@ -115,13 +115,13 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
 The commit of an affine component (a step whose solve took the one-trial shortcut) does not
 read its outputs: they are J's prediction from the trial, ``y_c = y_k + J (x_c - x_k)``, exact
 for an affine response (to round-off); a recheck step (every ``AFFINE_RECHECK``) reads them.
-FMI calls per step and component with one port, once the response is affine: get state, set,
-doStep, get, set state (the trial), set, doStep (the commit); 7. Every ``AFFINE_RECHECK``
-steps two steps cost more: the one whose commit brings the kept-step count to a multiple of
-``AFFINE_RECHECK`` reads ``D`` (8 for one port), and the next one, the recheck, makes a second
-trial and reads its commit's outputs (12 for one port). With ``n`` ports and ``m`` other inputs:
-``4 + 3n + 2m`` (the trial sets ``n + m`` inputs, steps, reads ``n`` outputs, restores; the
-commit sets ``n + m`` and steps), plus the volume reads.
+FMI calls per step and component, once the response is affine: get state, set, doStep, get,
+set state (the trial), set, doStep (the commit); 7, whatever the number of ports and inputs: a
+component's inputs (its ports', then the others) are set in one call and its port outputs read
+in one call (FMI's setReal/getReal take arrays of value references), plus one read per volume
+output. Every ``AFFINE_RECHECK`` steps two steps cost more: the one whose commit brings the
+kept-step count to a multiple of ``AFFINE_RECHECK`` reads ``D`` (one call per port: 8 for one
+port), and the next one, the recheck, makes a second trial and reads its commit's outputs (12).
 
 *Lagged* (explicit) exchange, for FMUs that cannot save their state: both stages see the
 response at the last communication point, ``y = y_n + D (x - x_n)``, and only the commit steps
@@ -152,7 +152,7 @@ from cosim.numerics.codes import (
 )
 from cosim.numerics.ends import end_state
 from cosim.numerics.fmi_calls import (
-    fmi_derivative, fmi_get, fmi_get_state, fmi_set, fmi_set_state, fmi_step,
+    fmi_derivative, fmi_get, fmi_get_many, fmi_get_state, fmi_set_many, fmi_set_state, fmi_step,
 )
 from cosim.physics.tube_laws import pressure
 
@@ -273,6 +273,12 @@ class PortData(NamedTuple):
     probe_vr      int64[nq]           sample: component and value reference
     tol           float64[1]          the interface tolerance RTOL (a datum, so that a study
                                       can vary it without recompiling)
+    comp_vptr     int64[nc + 1]       the inputs component c is given before each doStep, set in
+    comp_set_vr   uint32[ns]          one call: comp_set_vr/val[comp_vptr[c]:comp_vptr[c+1]],
+    comp_set_val  float64[ns]         its port inputs (comp_end's order), then its non-port
+                                      inputs (in_comp's order)
+    comp_get_vr   uint32[np_]         the port outputs of c, read in one call: [comp_ptr[c]:
+    comp_get_val  float64[np_]        comp_ptr[c+1]] (comp_end's order)
     """
 
     end_comp: np.ndarray
@@ -301,6 +307,11 @@ class PortData(NamedTuple):
     probe_comp: np.ndarray
     probe_vr: np.ndarray
     tol: np.ndarray
+    comp_vptr: np.ndarray
+    comp_set_vr: np.ndarray
+    comp_set_val: np.ndarray
+    comp_get_vr: np.ndarray
+    comp_get_val: np.ndarray
 
 
 def empty_ports(n_ends: int) -> PortData:
@@ -316,7 +327,9 @@ def empty_ports(n_ends: int) -> PortData:
         np.zeros(0, dtype=i64), np.zeros(0, dtype=i64),
         np.zeros((0, 2), dtype=i64), np.zeros((0, 1), dtype=f64), np.zeros(0, dtype=f64),
         np.zeros(2, dtype=i64), np.zeros(4, dtype=i64), np.zeros(0, dtype=i64),
-        np.zeros(0, dtype=i64), np.full(1, RTOL))
+        np.zeros(0, dtype=i64), np.full(1, RTOL), np.zeros(1, dtype=i64),
+        np.zeros(0, dtype=np.uint32), np.zeros(0, dtype=f64), np.zeros(0, dtype=np.uint32),
+        np.zeros(0, dtype=f64))
 
 
 @njit(cache=True)
@@ -367,39 +380,44 @@ def gather_inputs(ports, k):
 
 @njit(cache=True)
 def _step_with(ports, c, t, dt, which, read=True):
-    """Set component c's inputs (ports: end_num[:, which]) and step it from t by dt; read the
-    port outputs into end_num[:, NUM_Y_TRIAL] (unless not ``read``). Returns the status."""
+    """Set component c's inputs (ports: end_num[:, which]; then its non-port inputs) in one
+    call, step it from t by dt, and read its port outputs into end_num[:, NUM_Y_TRIAL] in one
+    call (unless not ``read``). Returns the status."""
     ver = ports.comp_version[c]
     fn = ports.comp_fn[c]
     inst = ports.comp_inst[c]
-    sc = ports.comp_scratch[c]
     cnt = ports.comp_count[c]
+    p0 = ports.comp_ptr[c]
+    p1 = ports.comp_ptr[c + 1]
+    v0 = ports.comp_vptr[c]
+    val = ports.comp_set_val
+    k = v0
+    for p in range(p0, p1):
+        e = ports.comp_end[p]
+        val[k] = ports.end_num[e, which] * ports.end_num[e, NUM_IN_F]
+        k += 1
     for j in range(ports.in_comp.shape[0]):
         if ports.in_comp[j] == c:
-            st = fmi_set(ver, fn, inst, ports.in_vr[j], ports.in_value[j], sc)
-            cnt[CNT_CALLS] += 1
-            if st >= 2:
-                return _failed(ports, c, CALL_SET, st)
-    for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
-        e = ports.comp_end[p]
-        st = fmi_set(ver, fn, inst, ports.end_vr[e, 0],
-                     ports.end_num[e, which] * ports.end_num[e, NUM_IN_F], sc)
+            val[k] = ports.in_value[j]
+            k += 1
+    if k > v0:
+        st = fmi_set_many(ver, fn, inst, ports.comp_set_vr, val, v0, k - v0)
         cnt[CNT_CALLS] += 1
         if st >= 2:
             return _failed(ports, c, CALL_SET, st)
-    st = fmi_step(ver, fn, inst, t, dt, sc)
+    st = fmi_step(ver, fn, inst, t, dt, ports.comp_scratch[c])
     cnt[CNT_CALLS] += 1
     if st >= 2:
         return _failed(ports, c, CALL_STEP, st)
-    if not read:
+    if not read or p1 == p0:
         return OK
-    for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
+    st = fmi_get_many(ver, fn, inst, ports.comp_get_vr, ports.comp_get_val, p0, p1 - p0)
+    cnt[CNT_CALLS] += 1
+    if st >= 2:
+        return _failed(ports, c, CALL_GET, st)
+    for p in range(p0, p1):
         e = ports.comp_end[p]
-        st, y = fmi_get(ver, fn, inst, ports.end_vr[e, 1], sc)
-        cnt[CNT_CALLS] += 1
-        if st >= 2:
-            return _failed(ports, c, CALL_GET, st)
-        ports.end_num[e, NUM_Y_TRIAL] = y * ports.end_num[e, NUM_OUT_F]
+        ports.end_num[e, NUM_Y_TRIAL] = ports.comp_get_val[p] * ports.end_num[e, NUM_OUT_F]
     return OK
 
 

@@ -267,7 +267,7 @@ class Coupling:
             fail=np.zeros(4, dtype=np.int64),
             probe_comp=np.array([k for k, _ in recorded], dtype=np.int64),
             probe_vr=np.array([v.vr for _, v in recorded], dtype=np.int64),
-            tol=np.full(1, P.RTOL))
+            tol=np.full(1, P.RTOL), **self._batched(comp_ptr, comp_end, end_vr, in_comp, in_vr))
         ports.comp_jinfo[:, P.JI_RHO] = math.inf        # no interface contraction seen yet
         for e, port in ends:
             comp = port.component
@@ -285,6 +285,24 @@ class Coupling:
                 ports.comp_jac[comp_jptr[k]] = end_num[comp_end[comp_ptr[k]], P.NUM_D]
                 ports.comp_jinfo[k, P.JI_VALID] = 1.0
         return ports
+
+    @staticmethod
+    def _batched(comp_ptr, comp_end, end_vr, in_comp, in_vr) -> dict:
+        """The value references each component is set and read by in one FMI call (PortData's
+        comp_vptr, comp_set_vr, comp_set_val, comp_get_vr, comp_get_val): its port inputs in
+        comp_end's order, then its non-port inputs in in_comp's order; its port outputs."""
+        nc = len(comp_ptr) - 1
+        vptr, set_vr = [0], []
+        for k in range(nc):
+            set_vr += [int(end_vr[e, 0]) for e in comp_end[comp_ptr[k]:comp_ptr[k + 1]]]
+            set_vr += [int(vr) for c, vr in zip(in_comp, in_vr) if c == k]
+            vptr.append(len(set_vr))
+        get_vr = [int(end_vr[e, 1]) for e in comp_end]
+        return dict(comp_vptr=np.array(vptr, dtype=np.int64),
+                    comp_set_vr=np.array(set_vr, dtype=np.uint32),
+                    comp_set_val=np.zeros(len(set_vr)),
+                    comp_get_vr=np.array(get_vr, dtype=np.uint32),
+                    comp_get_val=np.zeros(len(get_vr)))
 
     # -- stepping ----------------------------------------------------------------------------
     def fill_inputs(self, m: int):

@@ -45,10 +45,10 @@ def test_linear_multiport_components_settle_to_one_trial_per_step(tmp_path):
     """The liver (2 ports) and the splanchnic beds (3 ports) are linear in their inputs: J is
     measured once, its predictions hold, and after AFFINE_STEPS steps each step costs one trial,
     a second one every AFFINE_RECHECK = 32 steps: 320 + 10 trials in 320 steps. The liver
-    (2 ports, no other input that changes, no volume output) then costs 4 + 3 n = 10 FMI calls
-    per step (get state, 2 sets, doStep, 2 gets, set state; 2 sets, doStep), 10 more per
-    AFFINE_RECHECK steps: the 2 feedthroughs after the commit that reaches a multiple of 32,
-    then the recheck's second trial (6) and its commit's 2 gets."""
+    (2 ports, no other input that changes, no volume output) then costs 7 FMI calls per step,
+    its 2 inputs set and its 2 outputs read in one call each (get state, set, doStep, get, set
+    state; set, doStep), 7 more per AFFINE_RECHECK steps: the 2 feedthroughs after the commit
+    that reaches a multiple of 32, then the recheck's second trial (4) and its commit's get."""
     s = _scenario(tmp_path, OPEN, "open").solver()
     s.advance(352)
     before = s.ports.comp_count.copy()
@@ -62,7 +62,7 @@ def test_linear_multiport_components_settle_to_one_trial_per_step(tmp_path):
         assert d[c, P.CNT_TRIALS] == 320 + 10, name
         assert s.ports.comp_jinfo[c, P.JI_SETTLED] >= P.AFFINE_STEPS
         if name == "liver":
-            assert d[c, P.CNT_CALLS] == 10 * 320 + 10 * 10
+            assert d[c, P.CNT_CALLS] == 7 * 320 + 10 * 7
         # the start: one measurement of J (n trials), then AFFINE_STEPS steps of two trials
         # whose second trial tests J (a few more when the inputs barely moved between the two:
         # such a step is decided by the round-off floor and does not count)

@@ -100,7 +100,7 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
   the exact shortcut above.
 
   *The tolerance* ``RTOL = 1e-8`` (``PortData.tol``) is argued from the scheme's own error
-  (docs/solver.md, "Interface tolerance"): over two cycles of the closed loop, ``RTOL``
+  (docs/solver.md, "the coupling's trials and FMI calls"): over two cycles of the closed loop, ``RTOL``
   1e-10 -> 1e-8 moves the port pressures by at most 1e-3 Pa (2e-7 of their range) and the
   port flows by 8e-7 of their range, while halving ``dt`` moves them by 7 Pa (7e-4) and 7e-4;
   the exact commit keeps the loop's volume to round-off whatever ``RTOL``.
@@ -211,7 +211,7 @@ MODE_IMPLICIT = 0
 MODE_LAGGED = 1
 
 RTOL = 1e-8         # interface convergence: |x_{k+1} - x_k| <= RTOL * scale (PortData.tol[0];
-                    # the accuracy study of docs/solver.md, "Interface tolerance")
+                    # the accuracy study in docs/solver.md, the coupling's section)
 MAX_TRIALS = 30
 SECANT_MIN = 1e-7   # relative input change below which the slope is not re-estimated
 AFFINE_RTOL = 1e-9  # a secant slope that repeats to this relative tolerance ...
@@ -805,7 +805,8 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
                   and big <= ACCEPT_JUMP * max(info[JI_PRED_ERR], rtol))
         if settled or affine or accept:
             info[JI_PREDICT] = 1 if affine else 0
-            _keep_predictor(ports, c, same_dt)
+            if not affine:      # an affine step leaves it: the next full step renews it
+                _keep_predictor(ports, c, same_dt)
             return OK, it
         if it == REMEASURE_AFTER and n > 1:
             info[JI_VALID] = 0          # the secant update is not catching up: measure J

@@ -198,10 +198,11 @@ class PythonMaster:
                 x_prev, y_prev, x = x, y, x_new
                 if big <= rtol or affine or accept:
                     self.predict[c] = (x_prev, y_prev, J.copy()) if affine else None
-                    pred = x1 + dx_prev if same_dt else x1
-                    info[P.JI_PRED_ERR] = np.max(np.abs(x_new - pred)
-                                                 / np.maximum(np.abs(x_new), scale))
-                    num[ends, P.NUM_DX_PREV] = x_new - x1
+                    if not affine:              # the predictor of the next step
+                        pred = x1 + dx_prev if same_dt else x1
+                        info[P.JI_PRED_ERR] = np.max(np.abs(x_new - pred)
+                                                     / np.maximum(np.abs(x_new), scale))
+                        num[ends, P.NUM_DX_PREV] = x_new - x1
                     return
                 if it == P.REMEASURE_AFTER and n > 1:
                     info[P.JI_VALID] = 0

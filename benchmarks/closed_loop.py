@@ -13,9 +13,11 @@ part of ``cosim benchmark``).
   Without the components the veins are not connected to the tree, and cosim runs one
   connected network per scenario: the open loop is three runs (the tree at its CFL step, which
   is the closed loop's; the portal vein; the hepatic vein with the vena cava, both at the
-  closed loop's step) and its figure the sum of their cycles, so it carries two more
-  stepping loops' fixed cost per step than one network would (it errs in the closed loop's
-  favour). The ratio is what the heart, the beds and the liver cost over RCR terminals and
+  closed loop's step) and its figure the sum of their cycles less two runs' fixed cost (the
+  cost of a run that is not its vessels': one cycle of a one-vessel, three-cell network at
+  the closed loop's step, :func:`fixed_cost_scenario`, printed as
+  ``closed_loop_open_loop_run_fixed_cost``; the sum before that correction is printed too).
+  The ratio is what the heart, the beds and the liver cost over RCR terminals and
   native vein ends on the same cells (target <= 1.5). Each is the best of a few cycles after a first;
   ``closed_loop_cells`` and ``closed_loop_steps_per_cycle`` give the counts (the same cells;
   the steps: the same time step, so the difference is the cost per step);
@@ -120,6 +122,24 @@ def open_loop_scenarios(folder: Path, veins: dict[str, tuple[float, float]],
     return paths
 
 
+def fixed_cost_scenario(folder: Path, dt: float) -> Path:
+    """A network that is almost only a run's fixed cost: one vein of three cells (the portal
+    vein's law and size, a constant inflow, a constant outlet pressure) stepped at ``dt`` [s]
+    with the closed loop's sampling, written into ``folder``."""
+    spec = yaml.safe_load((LOOP / "closed_loop.yaml").read_text())
+    v = next(v for v in spec["vessels"] if v.get("law") == "vein")
+    one = dict(v, **{"from": "a", "to": "b", "length": "0.015 m", "dx": "0.005 m"})
+    lines = ["name: a run's fixed cost (benchmark)", "blood: " + json.dumps(spec["blood"]),
+             "vessels:", "  - " + json.dumps(one), "nodes:",
+             "  a: {type: flow, flow: 1e-5 m^3/s}", "  b: {type: pressure, pressure: 1000 Pa}",
+             "numerics: " + json.dumps(dict(spec["numerics"], dt=f"{dt!r} s")), "run:",
+             "  period: 0.8 s", "  periodic: {tolerance: 1e-3, max_cycles: 30}",
+             "  sample_interval: 1 ms", ""]
+    path = folder / "run_fixed_cost.yaml"
+    path.write_text("\n".join(lines))
+    return path
+
+
 def cycle_seconds(path: Path, repeats: int) -> tuple[float, int, int, object]:
     """Best wall time [s] of one cycle of a scenario over ``repeats`` runs (after a first),
     its number of cells, its vessel steps per cycle and the last run's result."""
@@ -156,13 +176,16 @@ def main(quick: bool = False) -> None:
             wall, n, steps, _ = cycle_seconds(path, repeats)
             opened, n_open, steps_open = opened + wall, n_open + n, steps_open + [steps]
             walls.append(f"{wall:.3g} s")
+        fixed = cycle_seconds(fixed_cost_scenario(Path(tmp), res.solver.dt), repeats)[0]
+    raw, opened = opened, opened - (len(walls) - 1) * fixed
     if n_open != n_closed:
         raise RuntimeError(f"the open loop has {n_open} cells, the closed loop {n_closed}")
     figure("closed_loop_cycle", closed, "s")
     figure("closed_loop_vessels_open_loop_cycle", opened, "s")
     figure("closed_loop_cycle_vs_open_loop", closed / opened, "ratio", ".2f", scaled=False)
     print(f"closed_loop_vessels_open_loop_parts: {', '.join(walls)} (tree, portal vein, "
-          f"hepatic vein and vena cava)")
+          f"hepatic vein and vena cava; sum {raw:.3g} s)")
+    print(f"closed_loop_open_loop_run_fixed_cost: {fixed:.3g} s a cycle")
     print(f"closed_loop_cells: {n_closed} cells (open loop {n_open})")
     print(f"closed_loop_steps_per_cycle: {steps_closed} steps (open loop, each part: "
           f"{', '.join(map(str, steps_open))})")

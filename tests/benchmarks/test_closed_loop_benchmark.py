@@ -37,3 +37,10 @@ def test_the_open_loop_has_the_closed_loop_s_vessels_and_cells(tmp_path):
             assert f"{v['from']}: {{type: flow, flow: {q!r} m^3/s}}" in text
         if v["to"] in spec["nodes"]:
             assert f"{v['to']}: {{type: pressure, pressure: {p!r} Pa}}" in text
+
+
+def test_the_fixed_cost_network_is_one_short_vein_at_the_given_step(tmp_path):
+    s = loader.load(B.fixed_cost_scenario(tmp_path, 1e-3 / 7)).solver()
+    assert len(s.names) == 1 and int(s.A.size) == 3 and not s.components
+    assert s.fixed_dt and s.dt == 1e-3 / 7
+    assert s.network.vessels[0].law.name == "vein"

@@ -341,7 +341,7 @@ def port_input(kind, side, a, u, law, A0, K, P0):
     return pressure(law, a, A0, K, P0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def current_response(ports, e, par, lagged):
     """Write the response at the last communication point, y = y_n + D (x - x_n), into the
     end's parameter row (the same in both modes: ``lagged`` only says which stage may call it,
@@ -352,7 +352,7 @@ def current_response(ports, e, par, lagged):
     par[PAR_SLOPE] = num[NUM_D]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _failed(ports, c, call, status):
     ports.fail[0] = c
     ports.fail[1] = call
@@ -378,7 +378,7 @@ def gather_inputs(ports, k):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _step_with(ports, c, t, dt, which, read=True):
     """Set component c's inputs (ports: end_num[:, which]; then its non-port inputs) in one
     call, step it from t by dt, and read its port outputs into end_num[:, NUM_Y_TRIAL] in one
@@ -421,7 +421,7 @@ def _step_with(ports, c, t, dt, which, read=True):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _trial(ports, c, t, dt):
     """One trial of component c: step from t by dt with the inputs NUM_X_TRIAL (outputs into
     NUM_Y_TRIAL), then restore the FMU state saved in comp_state[c, 0]. Returns the status."""
@@ -816,7 +816,7 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
     return FAIL_COUPLING, MAX_TRIALS
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _keep_predictor(ports, c, same_dt):
     """After the interface solve of component c: the error of this step's predictor
     x_1 + NUM_DX_PREV (x_1 alone after a change of dt) against the answer x_2, relative to the
@@ -869,7 +869,7 @@ def commit_components(ports, t, dt, order):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def volumes_moved(ports, c):
     """After a kept step of component c: for each of its ports with a volume variable, the
     volume the component took in through the port over the step (NUM_MOVED, cosim's sign:
@@ -892,7 +892,7 @@ def volumes_moved(ports, c):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def port_volume_correction(ports, e, side, dt, q_end):
     """The conservative exchange at a port with a volume variable: the end flow [m^3/s, +x]
     that carries over the step exactly the volume the component took in (NUM_MOVED), and the
@@ -905,7 +905,7 @@ def port_volume_correction(ports, e, side, dt, q_end):
     return q_end + side * extra / dt, extra
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def reference_from_outputs(ports, c):
     """After a kept step of component c: its port outputs and feedthrough (directional
     derivative, where the FMU provides it; kept without a call while it is seen to be

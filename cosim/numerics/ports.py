@@ -73,11 +73,37 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
   trial per step is then enough: the affine model through one trial point with the exact
   ``J`` is exact. The prediction is verified with a second trial every ``AFFINE_RECHECK``
   steps; a failed one returns the component to full iteration and (``n > 1``) measures ``J``
-  again. A non-linear component (the heart; the liver with its buffer response) iterates
-  every step from the last step's ``J``: two trials when its response hardly changes from one
-  step to the next (the heart in diastole), three when it does (the heart in systole: its
-  elastance changes ``J`` by about 1e-4 per step, and the first two trials update ``J`` for
-  the third to confirm the answer to ``RTOL``).
+  again.
+
+  *Non-linear components* (the heart; the liver with its buffer response or recruitment: the
+  affine test of the step's second trial failed, ``JI_NONLIN``) iterate from the last step's
+  ``J``, and the first trial starts from a **predictor**: ``x_pred = x_1 + (x_2 - x_1)`` of the
+  last step (``NUM_DX_PREV``; the stage difference changes by ``O(dt^2)`` from one step to the
+  next; ``x_1`` after a change of ``dt``). The J-solved answer ``x*`` of that trial is
+  **accepted after one trial** when its error estimate is safe:
+
+      rho * change_1 <= ACCEPT_SAFETY * RTOL   and   change_1 <= ACCEPT_JUMP * max(e_pred, RTOL),
+
+  ``change_1 = max_i |x*_i - x_pred,i| / max(|x*_i|, scale_i)`` (this step's move), ``rho``
+  (``JI_RHO``) the iteration's contraction seen on the last step that took a second trial
+  (the second trial's change over the first's: J's prediction error relative to the move, so
+  ``rho * change_1`` estimates the change a second trial would make, i.e. the error of ``x*``),
+  ``e_pred`` (``JI_PRED_ERR``) the predictor's error on the last step: a move far beyond it
+  is an event (a valve opening or closing inside the step) that the ``rho`` of smooth steps
+  does not cover. Otherwise the iteration goes on as above (and that step measures ``rho``
+  again). Every ``ACCEPT_RECHECK`` kept steps the component iterates in full from ``x_1``
+  without the predictor (the inputs then move by a whole stage difference, so that the secant
+  update keeps ``J`` up to date and the affine test and ``rho`` are measured on a real move);
+  ``rho`` is unknown (inf: no acceptance) at the start and after a change of ``dt``. The
+  steps that do not start from ``x_1`` make no affine test (``JI_NONLIN`` and ``JI_SETTLED``
+  change only on the full steps), so a linear component never takes this path and stays on
+  the exact shortcut above.
+
+  *The tolerance* ``RTOL = 1e-8`` (``PortData.tol``) is argued from the scheme's own error
+  (docs/solver.md, "the coupling's trials and FMI calls"): over two cycles of the closed loop, ``RTOL``
+  1e-10 -> 1e-8 moves the port pressures by at most 1e-3 Pa (2e-7 of their range) and the
+  port flows by 8e-7 of their range, while halving ``dt`` moves them by 7 Pa (7e-4) and 7e-4;
+  the exact commit keeps the loop's volume to round-off whatever ``RTOL``.
 * **commit**: the component steps from ``t_n`` with the input that the vessel actually delivered
   over the step (``x_1`` for order 1, ``(x_1 + x_2) / 2`` for Heun's order 2). For a flow port
   this is the face flow through the end, so the volume that left the vessel is the volume the
@@ -89,13 +115,13 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
 The commit of an affine component (a step whose solve took the one-trial shortcut) does not
 read its outputs: they are J's prediction from the trial, ``y_c = y_k + J (x_c - x_k)``, exact
 for an affine response (to round-off); a recheck step (every ``AFFINE_RECHECK``) reads them.
-FMI calls per step and component with one port, once the response is affine: get state, set,
-doStep, get, set state (the trial), set, doStep (the commit); 7. Every ``AFFINE_RECHECK``
-steps two steps cost more: the one whose commit brings the kept-step count to a multiple of
-``AFFINE_RECHECK`` reads ``D`` (8 for one port), and the next one, the recheck, makes a second
-trial and reads its commit's outputs (12 for one port). With ``n`` ports and ``m`` other inputs:
-``4 + 3n + 2m`` (the trial sets ``n + m`` inputs, steps, reads ``n`` outputs, restores; the
-commit sets ``n + m`` and steps), plus the volume reads.
+FMI calls per step and component, once the response is affine: get state, set, doStep, get,
+set state (the trial), set, doStep (the commit); 7, whatever the number of ports and inputs: a
+component's inputs (its ports', then the others) are set in one call and its port outputs read
+in one call (FMI's setReal/getReal take arrays of value references), plus one read per volume
+output. Every ``AFFINE_RECHECK`` steps two steps cost more: the one whose commit brings the
+kept-step count to a multiple of ``AFFINE_RECHECK`` reads ``D`` (one call per port: 8 for one
+port), and the next one, the recheck, makes a second trial and reads its commit's outputs (12).
 
 *Lagged* (explicit) exchange, for FMUs that cannot save their state: both stages see the
 response at the last communication point, ``y = y_n + D (x - x_n)``, and only the commit steps
@@ -126,7 +152,7 @@ from cosim.numerics.codes import (
 )
 from cosim.numerics.ends import end_state
 from cosim.numerics.fmi_calls import (
-    fmi_derivative, fmi_get, fmi_get_state, fmi_set, fmi_set_state, fmi_step,
+    fmi_derivative, fmi_get, fmi_get_many, fmi_get_state, fmi_set_many, fmi_set_state, fmi_step,
 )
 from cosim.physics.tube_laws import pressure
 
@@ -151,7 +177,8 @@ NUM_IN_F = 15      # factor from the port input to the FMU's input variable (-1:
 NUM_OUT_F = 16     # factor from the FMU's output variable to the port output (likewise)
 NUM_V_PREV = 17    # the FMU's port volume (its integral of the port flow) at the last commit
 NUM_MOVED = 18     # volume the component took in through the port over the last commit [m^3]
-NUM_SIZE = 19
+NUM_DX_PREV = 19   # x_2 - x_1 of the last step (the predictor of a non-linear component)
+NUM_SIZE = 20
 
 # the Jacobian of a component (rows of PortData.comp_jinfo)
 JI_DT = 0          # the step size the Jacobian J belongs to
@@ -159,7 +186,12 @@ JI_VALID = 1       # 1: J holds an estimate for that step size; 0: measure it (f
 JI_SETTLED = 2     # consecutive steps whose second trial J predicted to AFFINE_RTOL
 JI_PREDICT = 3     # 1: this step's solve took the affine shortcut, so the commit's outputs
                    # are J's prediction from the trial (no get)
-JI_SIZE = 4
+JI_NONLIN = 4      # 1: the last affine test of the step's second trial failed (a non-linear
+                   # component: the predictor and the one-trial acceptance apply)
+JI_RHO = 5         # contraction of the interface iteration seen on the last step with a
+                   # second trial: (change of trial 2) / (change of trial 1) (inf: not seen)
+JI_PRED_ERR = 6    # the predictor's error on the last step, max |x_2 - x_pred| / scale
+JI_SIZE = 7
 
 # counters of a component (rows of PortData.comp_count)
 CNT_CALLS = 0      # FMI calls
@@ -178,7 +210,8 @@ CALL_NAMES = ("set input", "get output", "doStep", "get FMU state", "set FMU sta
 MODE_IMPLICIT = 0
 MODE_LAGGED = 1
 
-RTOL = 1e-10        # interface convergence: |x_{k+1} - x_k| <= RTOL * scale
+RTOL = 1e-8         # interface convergence: |x_{k+1} - x_k| <= RTOL * scale (PortData.tol[0];
+                    # the accuracy study in docs/solver.md, the coupling's section)
 MAX_TRIALS = 30
 SECANT_MIN = 1e-7   # relative input change below which the slope is not re-estimated
 AFFINE_RTOL = 1e-9  # a secant slope that repeats to this relative tolerance ...
@@ -193,6 +226,11 @@ JOINT_MAX = 20      # Newton iterations of the joint end solve before FAIL_COUPL
 JOINT_FD = 1e-6     # relative step of the ends' response dx/da
 
 # what failed in a FAIL_COUPLING (PortData.fail[1])
+ACCEPT_RECHECK = 8  # a non-linear component iterates in full (no predictor, no one-trial
+                    # acceptance) every ACCEPT_RECHECK kept steps: it re-measures JI_RHO
+ACCEPT_SAFETY = 0.25  # one trial is accepted when JI_RHO * change_1 <= ACCEPT_SAFETY * RTOL ...
+ACCEPT_JUMP = 4.0   # ... and change_1 <= ACCEPT_JUMP * max(JI_PRED_ERR, RTOL) (no event)
+
 COUPLING_TRIALS = 0  # the trials did not settle in MAX_TRIALS
 COUPLING_JOINT = 1   # the joint end solve did not converge in JOINT_MAX iterations
 COUPLING_SINGULAR = 2  # the joint end solve's matrix M was singular
@@ -233,6 +271,14 @@ class PortData(NamedTuple):
                                       failed interface solve
     probe_comp    int64[nq]           recorded variables (component inputs and outputs) at each
     probe_vr      int64[nq]           sample: component and value reference
+    tol           float64[1]          the interface tolerance RTOL (a datum, so that a study
+                                      can vary it without recompiling)
+    comp_vptr     int64[nc + 1]       the inputs component c is given before each doStep, set in
+    comp_set_vr   uint32[ns]          one call: comp_set_vr/val[comp_vptr[c]:comp_vptr[c+1]],
+    comp_set_val  float64[ns]         its port inputs (comp_end's order), then its non-port
+                                      inputs (in_comp's order)
+    comp_get_vr   uint32[np_]         the port outputs of c, read in one call: [comp_ptr[c]:
+    comp_get_val  float64[np_]        comp_ptr[c+1]] (comp_end's order)
     """
 
     end_comp: np.ndarray
@@ -260,6 +306,12 @@ class PortData(NamedTuple):
     fail: np.ndarray
     probe_comp: np.ndarray
     probe_vr: np.ndarray
+    tol: np.ndarray
+    comp_vptr: np.ndarray
+    comp_set_vr: np.ndarray
+    comp_set_val: np.ndarray
+    comp_get_vr: np.ndarray
+    comp_get_val: np.ndarray
 
 
 def empty_ports(n_ends: int) -> PortData:
@@ -275,7 +327,9 @@ def empty_ports(n_ends: int) -> PortData:
         np.zeros(0, dtype=i64), np.zeros(0, dtype=i64),
         np.zeros((0, 2), dtype=i64), np.zeros((0, 1), dtype=f64), np.zeros(0, dtype=f64),
         np.zeros(2, dtype=i64), np.zeros(4, dtype=i64), np.zeros(0, dtype=i64),
-        np.zeros(0, dtype=i64))
+        np.zeros(0, dtype=i64), np.full(1, RTOL), np.zeros(1, dtype=i64),
+        np.zeros(0, dtype=np.uint32), np.zeros(0, dtype=f64), np.zeros(0, dtype=np.uint32),
+        np.zeros(0, dtype=f64))
 
 
 @njit(cache=True)
@@ -287,7 +341,7 @@ def port_input(kind, side, a, u, law, A0, K, P0):
     return pressure(law, a, A0, K, P0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def current_response(ports, e, par, lagged):
     """Write the response at the last communication point, y = y_n + D (x - x_n), into the
     end's parameter row (the same in both modes: ``lagged`` only says which stage may call it,
@@ -298,7 +352,7 @@ def current_response(ports, e, par, lagged):
     par[PAR_SLOPE] = num[NUM_D]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _failed(ports, c, call, status):
     ports.fail[0] = c
     ports.fail[1] = call
@@ -324,45 +378,50 @@ def gather_inputs(ports, k):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _step_with(ports, c, t, dt, which, read=True):
-    """Set component c's inputs (ports: end_num[:, which]) and step it from t by dt; read the
-    port outputs into end_num[:, NUM_Y_TRIAL] (unless not ``read``). Returns the status."""
+    """Set component c's inputs (ports: end_num[:, which]; then its non-port inputs) in one
+    call, step it from t by dt, and read its port outputs into end_num[:, NUM_Y_TRIAL] in one
+    call (unless not ``read``). Returns the status."""
     ver = ports.comp_version[c]
     fn = ports.comp_fn[c]
     inst = ports.comp_inst[c]
-    sc = ports.comp_scratch[c]
     cnt = ports.comp_count[c]
+    p0 = ports.comp_ptr[c]
+    p1 = ports.comp_ptr[c + 1]
+    v0 = ports.comp_vptr[c]
+    val = ports.comp_set_val
+    k = v0
+    for p in range(p0, p1):
+        e = ports.comp_end[p]
+        val[k] = ports.end_num[e, which] * ports.end_num[e, NUM_IN_F]
+        k += 1
     for j in range(ports.in_comp.shape[0]):
         if ports.in_comp[j] == c:
-            st = fmi_set(ver, fn, inst, ports.in_vr[j], ports.in_value[j], sc)
-            cnt[CNT_CALLS] += 1
-            if st >= 2:
-                return _failed(ports, c, CALL_SET, st)
-    for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
-        e = ports.comp_end[p]
-        st = fmi_set(ver, fn, inst, ports.end_vr[e, 0],
-                     ports.end_num[e, which] * ports.end_num[e, NUM_IN_F], sc)
+            val[k] = ports.in_value[j]
+            k += 1
+    if k > v0:
+        st = fmi_set_many(ver, fn, inst, ports.comp_set_vr, val, v0, k - v0)
         cnt[CNT_CALLS] += 1
         if st >= 2:
             return _failed(ports, c, CALL_SET, st)
-    st = fmi_step(ver, fn, inst, t, dt, sc)
+    st = fmi_step(ver, fn, inst, t, dt, ports.comp_scratch[c])
     cnt[CNT_CALLS] += 1
     if st >= 2:
         return _failed(ports, c, CALL_STEP, st)
-    if not read:
+    if not read or p1 == p0:
         return OK
-    for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
+    st = fmi_get_many(ver, fn, inst, ports.comp_get_vr, ports.comp_get_val, p0, p1 - p0)
+    cnt[CNT_CALLS] += 1
+    if st >= 2:
+        return _failed(ports, c, CALL_GET, st)
+    for p in range(p0, p1):
         e = ports.comp_end[p]
-        st, y = fmi_get(ver, fn, inst, ports.end_vr[e, 1], sc)
-        cnt[CNT_CALLS] += 1
-        if st >= 2:
-            return _failed(ports, c, CALL_GET, st)
-        ports.end_num[e, NUM_Y_TRIAL] = y * ports.end_num[e, NUM_OUT_F]
+        ports.end_num[e, NUM_Y_TRIAL] = ports.comp_get_val[p] * ports.end_num[e, NUM_OUT_F]
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _trial(ports, c, t, dt):
     """One trial of component c: step from t by dt with the inputs NUM_X_TRIAL (outputs into
     NUM_Y_TRIAL), then restore the FMU state saved in comp_state[c, 0]. Returns the status."""
@@ -440,8 +499,10 @@ def update_jacobian(ports, c, J, W, info, test):
         if test:
             if abs(slope - J[0]) <= AFFINE_RTOL * abs(J[0]):
                 info[JI_SETTLED] += 1
+                info[JI_NONLIN] = 0
             else:
                 info[JI_SETTLED] = 0
+                info[JI_NONLIN] = 1
         J[0] = slope
         return
     # the secant update of each row i that spreads its prediction error r_i over the row's
@@ -493,10 +554,12 @@ def update_jacobian(ports, c, J, W, info, test):
         if predicted:
             if tested:          # a step decided by the round-off floor alone does not count
                 info[JI_SETTLED] += 1
+                info[JI_NONLIN] = 0
         else:
             if info[JI_SETTLED] >= AFFINE_STEPS:
                 info[JI_VALID] = 0          # an affine response changed: measure J again
             info[JI_SETTLED] = 0
+            info[JI_NONLIN] = 1
 
 
 @njit(cache=True)
@@ -671,16 +734,24 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
     J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
     W = ports.comp_jac[ports.comp_jptr[c] + n * n:ports.comp_jptr[c + 1]]
     info = ports.comp_jinfo[c]
-    for p in range(p0, p1):
-        num = ports.end_num[ports.comp_end[p]]
-        num[NUM_X_TRIAL] = num[NUM_X1]
-    if info[JI_DT] != dt:       # the stepped response, and so J, depend on dt
+    same_dt = info[JI_DT] == dt
+    if not same_dt:             # the stepped response, and so J, depend on dt
         info[JI_DT] = dt
         info[JI_SETTLED] = 0
+        info[JI_RHO] = math.inf
         if n > 1:
             info[JI_VALID] = 0
     affine = cnt[CNT_STEPS] % AFFINE_RECHECK != 0 and info[JI_SETTLED] >= AFFINE_STEPS
+    # a non-linear component starts from the predictor x_1 + (x_2 - x_1 of the last step),
+    # and may stop after one trial (module doc), except every ACCEPT_RECHECK steps
+    predicted = (not affine and info[JI_NONLIN] == 1.0 and info[JI_VALID] == 1.0 and same_dt
+                 and cnt[CNT_STEPS] % ACCEPT_RECHECK != 0)
+    for p in range(p0, p1):
+        num = ports.end_num[ports.comp_end[p]]
+        num[NUM_X_TRIAL] = num[NUM_X1] + num[NUM_DX_PREV] if predicted else num[NUM_X1]
     info[JI_PREDICT] = 0
+    rtol = ports.tol[0]
+    change1 = 0.0
     worst = ports.comp_end[p0]
     for it in range(1, MAX_TRIALS + 1):
         st = _trial(ports, c, t, dt)
@@ -693,7 +764,7 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             info[JI_VALID] = 1
             info[JI_SETTLED] = 0
         elif it > 1:
-            update_jacobian(ports, c, J, W, info, it == 2)
+            update_jacobian(ports, c, J, W, info, it == 2 and not predicted)
         if n == 1:          # one port: its end alone, with the secant slope
             e = ports.comp_end[p0]
             num = ports.end_num[e]
@@ -718,7 +789,7 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             x = num[NUM_X_TRIAL]
             x_new = num[NUM_X2]
             change = abs(x_new - x)
-            if change > RTOL * max(abs(x_new), num[NUM_SCALE]):
+            if change > rtol * max(abs(x_new), num[NUM_SCALE]):
                 settled = False
             if change / max(abs(x_new), num[NUM_SCALE]) > big:
                 big = change / max(abs(x_new), num[NUM_SCALE])
@@ -726,8 +797,16 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
             num[NUM_X_PREV] = x
             num[NUM_Y_PREV] = num[NUM_Y_TRIAL]
             num[NUM_X_TRIAL] = x_new
-        if settled or affine:
+        if it == 1:
+            change1 = big
+        elif it == 2 and change1 > 0.0:
+            info[JI_RHO] = big / change1
+        accept = (predicted and it == 1 and info[JI_RHO] * big <= ACCEPT_SAFETY * rtol
+                  and big <= ACCEPT_JUMP * max(info[JI_PRED_ERR], rtol))
+        if settled or affine or accept:
             info[JI_PREDICT] = 1 if affine else 0
+            if not affine:      # an affine step leaves it: the next full step renews it
+                _keep_predictor(ports, c, same_dt)
             return OK, it
         if it == REMEASURE_AFTER and n > 1:
             info[JI_VALID] = 0          # the secant update is not catching up: measure J
@@ -735,6 +814,22 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
     ports.fail[1] = COUPLING_TRIALS
     ports.fail[3] = worst
     return FAIL_COUPLING, MAX_TRIALS
+
+
+@njit(cache=True, inline="always")
+def _keep_predictor(ports, c, same_dt):
+    """After the interface solve of component c: the error of this step's predictor
+    x_1 + NUM_DX_PREV (x_1 alone after a change of dt) against the answer x_2, relative to the
+    input's size or scale, into JI_PRED_ERR; x_2 - x_1 into NUM_DX_PREV (the next predictor)."""
+    err = 0.0
+    for p in range(ports.comp_ptr[c], ports.comp_ptr[c + 1]):
+        num = ports.end_num[ports.comp_end[p]]
+        pred = num[NUM_X1] + num[NUM_DX_PREV] if same_dt else num[NUM_X1]
+        rel = abs(num[NUM_X2] - pred) / max(abs(num[NUM_X2]), num[NUM_SCALE])
+        if rel > err:
+            err = rel
+        num[NUM_DX_PREV] = num[NUM_X2] - num[NUM_X1]
+    ports.comp_jinfo[c, JI_PRED_ERR] = err
 
 
 @njit(cache=True)
@@ -774,7 +869,7 @@ def commit_components(ports, t, dt, order):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def volumes_moved(ports, c):
     """After a kept step of component c: for each of its ports with a volume variable, the
     volume the component took in through the port over the step (NUM_MOVED, cosim's sign:
@@ -797,7 +892,7 @@ def volumes_moved(ports, c):
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def port_volume_correction(ports, e, side, dt, q_end):
     """The conservative exchange at a port with a volume variable: the end flow [m^3/s, +x]
     that carries over the step exactly the volume the component took in (NUM_MOVED), and the
@@ -810,7 +905,7 @@ def port_volume_correction(ports, e, side, dt, q_end):
     return q_end + side * extra / dt, extra
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def reference_from_outputs(ports, c):
     """After a kept step of component c: its port outputs and feedthrough (directional
     derivative, where the FMU provides it; kept without a call while it is seen to be

@@ -42,6 +42,7 @@ def test_reproduces_the_pressure_driven_liver(masses):
     assert dict(zip([v.name for v in new.parameters], p_new))["k_habr"] == 0.0
     assert dict(zip([v.name for v in new.parameters], p_new))["alpha_rec"] == 0.0
     assert dict(zip([v.name for v in new.parameters], p_new))["k_sat"] == 0.0
+    assert dict(zip([v.name for v in new.parameters], p_new))["law_rec"] == 2.0
 
     def p_a(t):
         return 12000.0 + 3000.0 * np.sin(2 * np.pi * t / 0.8)
@@ -60,11 +61,12 @@ def test_reproduces_the_pressure_driven_liver(masses):
                 np.array(f_new(x_new, u_new, p_new)).ravel(), y_old, y_new)
 
     x_old = np.array([560.0, 700.0, 400.0])
-    # the new liver's states: the lobe pressures, the filtered portal pressure of the
-    # recruitment (no effect with alpha_rec = 0), the volumes through its pressure ports
-    assert [v.name for v in new.states] == ["P_t_1", "P_t_2", "P_t_3", "P_rec", "V_port_a",
-                                            "V_port_v"]
-    x_new = np.concatenate([x_old, [1040.0], np.zeros(2)])
+    # the new liver's states: the lobe pressures, the filtered pressures of the recruitment
+    # (P_rec of law 1, the distending pressures P_d of law 2; no effect with alpha_rec = 0),
+    # the volumes through its pressure ports
+    assert [v.name for v in new.states] == ["P_t_1", "P_t_2", "P_t_3", "P_rec", "P_d_1",
+                                            "P_d_2", "P_d_3", "V_port_a", "V_port_v"]
+    x_new = np.concatenate([x_old, [1040.0, 900.0, 500.0, 300.0], np.zeros(2)])
     h, worst = 2e-3, 0.0
     for k in range(1000):  # 2 s, RK4
         t = k * h
@@ -89,14 +91,15 @@ def test_regulation_formulas():
     """HABR factor h = 2/(1 + exp(k (q - q_ref)/q_ref)), recruitment c = (1 + a (P_t - P_ref))^4,
     and the volume balance C_l M_i dP_t,i/dt = Q_a,i + Q_pv,i - Q_v,i with both on."""
     new, f_new, g_new = _functions(NEW)
-    values = {"k_habr": 1.8, "alpha_rec": 1.5e-4, "P_t_ref": 560.0, "q_pv_ref": 1.25e-5}
+    values = {"k_habr": 1.8, "law_rec": 1, "alpha_rec": 1.5e-4, "P_t_ref": 560.0,
+              "q_pv_ref": 1.25e-5}
     p = _params(new, values)
     pd = dict(zip([v.name for v in new.parameters], p))
     assert pd["k_sat"] == 0.0 and pd["beta_rec"] == 0.0    # Linehan's law of P_t, no ceiling
     rng = np.random.default_rng(7)
     for _ in range(20):
         x = np.concatenate([rng.uniform(300.0, 1500.0, 3), [rng.uniform(500.0, 3000.0)],
-                            rng.uniform(0.0, 1e-3, 2)])
+                            rng.uniform(300.0, 1500.0, 3), rng.uniform(0.0, 1e-3, 2)])
         u = [rng.uniform(8000, 14000), rng.uniform(0.5e-5, 6e-5), rng.uniform(200, 600)]
         y = _outputs(new, g_new(x, u, p), x)
         q = u[1] / pd["M"]
@@ -112,8 +115,11 @@ def test_regulation_formulas():
             balance = y[f"Q_a_{i}"] + y[f"Q_pv_{i}"] - y[f"Q_v_{i}"]
             assert pd["C_l"] * m_i * dx[i - 1] == pytest.approx(balance, rel=1e-11, abs=1e-18)
         # the port volumes integrate the port flows; P_rec follows P_pv
-        assert list(dx[4:]) == pytest.approx([y["Q_a"], y["Q_v"]], rel=1e-15)
+        assert list(dx[7:]) == pytest.approx([y["Q_a"], y["Q_v"]], rel=1e-15)
         assert dx[3] == pytest.approx((y["P_pv"] - x[3]) / pd["tau_rec"], rel=1e-13)
+        for i in (1, 2, 3):         # law 2's filters run alongside, acting on nothing here
+            target = x[i - 1] + pd["beta_rec"] * (y["P_pv"] - x[i - 1])
+            assert dx[3 + i] == pytest.approx((target - x[3 + i]) / pd["tau_rec"], rel=1e-12)
         # the buffer response: less portal flow, more arterial conductance, and back
         assert (h > 1.0) == (q < pd["q_pv_ref"])
 
@@ -129,12 +135,13 @@ def test_recruitment_with_a_ceiling():
     P_s,i = P_t,i + beta_rec (P_rec - P_t,i): 1 at P_t_ref, Linehan's slope 4 alpha_rec there,
     rising monotonically with the distending pressure and never above c_max = 1 + 1/k_sat,
     which it approaches once the bed is fully recruited; and always positive."""
-    values = {"alpha_rec": 1.5e-3, "k_sat": 0.5, "beta_rec": 0.5, "P_t_ref": 829.3}
+    values = {"law_rec": 1, "alpha_rec": 1.5e-3, "k_sat": 0.5, "beta_rec": 0.5,
+              "P_t_ref": 829.3}
     new, f_new, g_new, p, pd = _recruited(values)
     c_max = 1 + 1 / pd["k_sat"]
 
     def c_at(p_t, p_rec):
-        x = np.array([p_t, p_t, p_t, p_rec, 0.0, 0.0])
+        x = np.array([p_t, p_t, p_t, p_rec, 0.0, 0.0, 0.0, 0.0, 0.0])
         y = _outputs(new, g_new(x, [12000.0, 1.6e-5, 450.0], p), x)
         return y["c_1"], y
 
@@ -164,12 +171,60 @@ def test_recruitment_with_a_ceiling():
 
 
 def test_no_ceiling_is_linehans_law_of_the_lobe_pressure():
-    """k_sat = 0 and beta_rec = 0 (the defaults): c_i = (1 + alpha_rec (P_t,i - P_t_ref))^4,
-    the old law, whatever P_rec."""
-    new, f_new, g_new, p, pd = _recruited({"alpha_rec": 1.5e-3, "P_t_ref": 560.0})
+    """law_rec = 1 with k_sat = 0 and beta_rec = 0 (their defaults): c_i = (1 + alpha_rec
+    (P_t,i - P_t_ref))^4, the old law, whatever P_rec and P_d,i."""
+    new, f_new, g_new, p, pd = _recruited({"law_rec": 1, "alpha_rec": 1.5e-3, "P_t_ref": 560.0})
     for p_t, p_rec in [(400.0, 900.0), (800.0, 3000.0), (1500.0, 100.0)]:
-        x = np.array([p_t, p_t + 50, p_t + 100, p_rec, 0.0, 0.0])
+        x = np.array([p_t, p_t + 50, p_t + 100, p_rec, 5000.0, -3000.0, 0.0, 0.0, 0.0])
         y = _outputs(new, g_new(x, [12000.0, 1.6e-5, 450.0], p), x)
         for i in (1, 2, 3):
             c = (1 + pd["alpha_rec"] * (x[i - 1] - pd["P_t_ref"])) ** 4
             assert y[f"c_{i}"] == pytest.approx(c, rel=1e-14)
+
+
+def test_the_one_sided_law_is_flat_below_its_reference_and_monotone_to_its_ceiling():
+    """law_rec = 2 (the default): c_i = 1 + (c_max - 1) s_i^2/(1 + s_i^2), s_i =
+    max(alpha_rec (P_d,i - P_t_ref), 0), of the filtered distending pressure P_d,i (a state):
+    exactly 1 at and below the reference (no derecruitment, whatever the lobe and portal
+    pressures), non-decreasing over the whole range of P_d,i (negative distending pressures
+    included), C1 at the reference (the slopes from both sides 0), strictly rising above it to
+    c_max, half the rise at 1/alpha_rec above; and P_d,i filters the lobe and portal pressures
+    weighted by beta_rec."""
+    values = {"alpha_rec": 6e-3, "c_max": 3.0, "beta_rec": 0.5, "P_t_ref": 829.3,
+              "tau_rec": 1.0}
+    new, f_new, g_new, p, pd = _recruited(values)
+    assert pd["law_rec"] == 2.0
+
+    def c_at(p_d, p_t=700.0, p_rec=1000.0):
+        x = np.array([p_t, p_t, p_t, p_rec, p_d, p_d, p_d, 0.0, 0.0])
+        return _outputs(new, g_new(x, [12000.0, 1.6e-5, 450.0], p), x)
+
+    grid = np.linspace(-2.0e4, 2.0e4, 40001)        # -150 ... +150 mmHg, 1 Pa apart
+    cs = np.array([c_at(p_d)["c_1"] for p_d in grid])
+    below = grid <= pd["P_t_ref"]
+    assert np.all(cs[below] == 1.0)
+    assert np.all(np.diff(cs) >= 0.0)                            # monotone everywhere
+    assert np.all(np.diff(cs[grid > pd["P_t_ref"]]) > 0.0)       # strictly above
+    assert np.all(cs <= pd["c_max"]) and cs[-1] > 0.999 * pd["c_max"]
+    s = pd["alpha_rec"] * (grid[~below] - pd["P_t_ref"])
+    assert cs[~below] == pytest.approx(1 + (pd["c_max"] - 1) * s ** 2 / (1 + s ** 2), rel=1e-13)
+    assert c_at(pd["P_t_ref"] + 1 / pd["alpha_rec"])["c_1"] == pytest.approx(2.0, rel=1e-12)
+    # C1 at the reference: the one-sided slopes both vanish (quadratic start)
+    for dp in (1e-1, 1e-2):
+        up = (c_at(pd["P_t_ref"] + dp)["c_1"] - 1.0) / dp
+        assert 0.0 <= up <= 2 * (pd["c_max"] - 1) * pd["alpha_rec"] ** 2 * dp * 1.001
+    # the lobe and portal pressures act only through the filtered P_d,i, not within a beat
+    for p_t, p_rec in [(-5000.0, -5000.0), (3000.0, 9000.0)]:
+        assert c_at(700.0, p_t, p_rec)["c_1"] == 1.0
+    # the filter: tau_rec dP_d,i/dt = P_t,i + beta_rec (P_pv - P_t,i) - P_d,i
+    x = np.array([650.0, 700.0, 750.0, 1000.0, 900.0, 800.0, 700.0, 0.0, 0.0])
+    u = [12000.0, 1.6e-5, 450.0]
+    y = _outputs(new, g_new(x, u, p), x)
+    dx = np.array(f_new(x, u, p)).ravel()
+    for i in (1, 2, 3):
+        target = x[i - 1] + pd["beta_rec"] * (y["P_pv"] - x[i - 1])
+        assert dx[3 + i] == pytest.approx((target - x[3 + i]) / pd["tau_rec"], rel=1e-12)
+    # the portal pressure is the one the recruited conductances need for the portal flow
+    g = sum(pd[f"M_{i}"] / pd["M"] * y[f"c_{i}"] / pd["R_pv"] for i in (1, 2, 3))
+    p_t = sum(pd[f"M_{i}"] / pd["M"] * y[f"c_{i}"] / pd["R_pv"] * x[i - 1] for i in (1, 2, 3))
+    assert y["P_pv"] == pytest.approx((1.6e-5 + p_t) / g, rel=1e-13)

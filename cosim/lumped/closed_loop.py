@@ -19,7 +19,9 @@ and *branches* (a resistance ``R`` and an inertance ``L``; state: the flow ``Q``
 flow (the beds' ``Q_k``, the liver's ``Q_pv``) reads a branch flow and its pressure output is the
 branch's downstream pressure. Blood passes only through the stand-ins, as in the coupling to
 1-D vessels; the one signal from model to model is the baroreflex (:attr:`Loop.links`: the
-beds' ``dR_baro``, ``dV_baro`` are the heart's outputs, functions of its states only). Every
+beds' ``dR_baro``, ``dV_baro`` are the heart's outputs of the same names, the splanchnic
+beds' ``dR_baro``, ``dV_baro`` its ``dR_baro_spl``, ``dV_baro_spl``: functions of its states
+only). Every
 input is a state of the stand-ins or such an output: the assembled system is an explicit ODE.
 
 Two ways to integrate the loop:
@@ -134,7 +136,8 @@ class Loop:
     notes: list[str] = field(default_factory=list)
     #: component-to-component links, ``"<component>.<input>" -> "<source>.<output>"`` (the
     #: baroreflex: ``beds.dR_baro`` from ``heart.dR_baro``, ``beds.dV_baro`` from
-    #: ``heart.dV_baro``); a source comes earlier in ``components`` and its output depends on
+    #: ``heart.dV_baro``, ``splanchnic.dR_baro`` from ``heart.dR_baro_spl``,
+    #: ``splanchnic.dV_baro`` from ``heart.dV_baro_spl``); a source comes earlier in ``components`` and its output depends on
     #: its states only
     links: dict[str, str] = field(default_factory=dict)
 
@@ -206,7 +209,9 @@ def standard_loop() -> Loop:
     components = {"heart": "Cosim.Organs.Heart", "beds": "Cosim.Organs.SystemicBeds",
                   "splanchnic": "Cosim.Organs.Splanchnic", "liver": "Cosim.Organs.LiverPortalFlow"}
     return Loop(components, {c: {} for c in components}, nodes, branches, ports,
-                links={"beds.dR_baro": "heart.dR_baro", "beds.dV_baro": "heart.dV_baro"})
+                links={"beds.dR_baro": "heart.dR_baro", "beds.dV_baro": "heart.dV_baro",
+                       "splanchnic.dR_baro": "heart.dR_baro_spl",
+                       "splanchnic.dV_baro": "heart.dV_baro_spl"})
 
 
 def resect(loop: Loop, masses: tuple[float, float, float], habr_gain: float | None = None,

@@ -23,9 +23,11 @@ model Heart "Four-chamber heart with double-Hill time-varying elastances (Mynard
   //                      ventricular E_max x (1 + G_E e);  relative change of the systemic arteriolar
   //                      resistances dR_baro = G_R e and unstressed volume moved into the stressed
   //                      venous volume dV_baro = G_V e (outputs: the inputs dR_baro, dV_baro of
-  //                      Cosim.Organs.SystemicBeds)
+  //                      Cosim.Organs.SystemicBeds); the splanchnic half dR_baro_spl = G_R_spl e,
+  //                      dV_baro_spl = G_V_spl e (outputs: the inputs dR_baro, dV_baro of
+  //                      Cosim.Organs.Splanchnic)
   //                      (linear gains of Heldt et al. 2002, J Appl Physiol 92:1239, relative to their
-  //                      compartments; heart rate held: T_cycle is a parameter; G_E = G_R = G_V = 0: no reflex)
+  //                      compartments; heart rate held: T_cycle is a parameter; all gains 0: no reflex)
   // Ports to the 1-D vessels: aortic root (input P_ao, output Q_ao = aortic-valve flow, positive OUT of the
   // heart into the aorta) and venous return (input P_vc, output Q_vc, positive INTO the right atrium).
   // Defaults: healthy adult at 75 bpm; sources and the tuned values in docs/organ-models.md ("Cosim.Organs.Heart").
@@ -80,9 +82,11 @@ model Heart "Four-chamber heart with double-Hill time-varying elastances (Mynard
   parameter Units.Pressure P_set = 12000 "Set point of the baroreflex (the mean aortic pressure it holds)";
   parameter Units.Pressure S_baro(min = 0) = 2399.8 "Saturation of the baroreflex error, e = S_baro tanh((P_set - P_baro)/S_baro) (18 mmHg, Heldt et al. 2002)";
   parameter Units.Time tau_baro(min = 0) = 3 "Time constant of the low-pass filter of the aortic pressure, P_baro";
-  parameter Units.InversePressure G_E(min = 0) = 0 "Gain of the ventricular end-systolic elastances: E_max x (1 + G_E e) (0 = off; 1.35e-4 1/Pa = 1.8 %/mmHg, Heldt et al. 2002)";
-  parameter Units.InversePressure G_R(min = 0) = 0 "Gain of the systemic arteriolar resistances: x (1 + dR_baro), dR_baro = G_R e (0 = off; 1.05e-4 1/Pa = 1.4 %/mmHg, Heldt et al. 2002)";
-  parameter Real G_V(unit = "m3/Pa", min = 0) = 0 "Gain of the venous unstressed volume moved into the stressed volume: dV_baro = G_V e (0 = off; 1.05e-7 m3/Pa = 14 ml/mmHg, the extrasplanchnic veins of Heldt et al. 2002)";
+  parameter Units.InversePressure G_E(min = 0) = 0 "Gain of the ventricular end-systolic elastances: E_max x (1 + G_E e) (0 = off; Heldt et al. 2002: left end-systolic compliance 0.007 ml/mmHg^2 on this heart's 1/E_max,lv = 0.4 ml/mmHg, 1.75 %/mmHg = 1.31e-4 1/Pa)";
+  parameter Units.InversePressure G_R(min = 0) = 0 "Gain of the systemic (non-splanchnic) arteriolar resistances: x (1 + dR_baro), dR_baro = G_R e (0 = off; Heldt et al. 2002 / CVSim: 0.13 PRU/mmHg per bed on beds of 4.9, 4.1, 3.6 PRU (upper body, kidneys, legs), 3.2 %/mmHg flow-weighted = 2.39e-4 1/Pa)";
+  parameter Real G_V(unit = "m3/Pa", min = 0) = 0 "Gain of the extrasplanchnic venous unstressed volume moved into the stressed volume: dV_baro = G_V e (0 = off; Heldt et al. 2002: 5 + 2 + 7 ml/mmHg, upper body, kidneys, legs: 14 ml/mmHg = 1.05e-7 m3/Pa)";
+  parameter Units.InversePressure G_R_spl(min = 0) = 0 "Gain of the splanchnic arteriolar resistances: x (1 + dR_baro_spl), dR_baro_spl = G_R_spl e (0 = off; Heldt et al. 2002 / CVSim: 0.13 PRU/mmHg on a splanchnic bed of 3.0 PRU, 4.3 %/mmHg = 3.25e-4 1/Pa)";
+  parameter Real G_V_spl(unit = "m3/Pa", min = 0) = 0 "Gain of the splanchnic venous unstressed volume moved into the stressed volume: dV_baro_spl = G_V_spl e (0 = off; Heldt et al. 2002: 13 ml/mmHg = 9.75e-8 m3/Pa)";
   parameter Units.Pressure P_baro_0 = 12000 "Initial filtered aortic pressure, P_baro(0)";
   // initial state (near the periodic state of the closed loop of docs/organ-models.md, at the onset of ventricular contraction)
   parameter Real phi_0(unit = "1") = 0 "Initial cardiac phase phi(0) (cycles; 0 = onset of ventricular contraction)";
@@ -115,6 +119,8 @@ model Heart "Four-chamber heart with double-Hill time-varying elastances (Mynard
   output Real e_baro(unit = "Pa") "Baroreflex error, S_baro tanh((P_set - P_baro)/S_baro)";
   output Real dR_baro(unit = "1") "Baroreflex: relative change of the systemic arteriolar resistances, G_R e_baro";
   output Units.Volume dV_baro "Baroreflex: venous unstressed volume to be moved into the stressed volume, G_V e_baro";
+  output Real dR_baro_spl(unit = "1") "Baroreflex: relative change of the splanchnic arteriolar resistances, G_R_spl e_baro";
+  output Units.Volume dV_baro_spl "Baroreflex: splanchnic venous unstressed volume to be moved into the stressed volume, G_V_spl e_baro";
   output Real f_E(unit = "1") "Baroreflex factor of the ventricular end-systolic elastances, 1 + G_E e_baro";
   output Units.Elastance E_lv "Elastance of the left ventricle";
   output Units.Elastance E_rv "Elastance of the right ventricle";
@@ -147,7 +153,7 @@ equation
   assert(R_mv > 0 and R_av > 0 and R_tv > 0 and R_pulv > 0, "the valve resistances must be positive");
   assert(dP_valve > 0, "dP_valve must be positive (valve smoothing width)");
   assert(S_baro > 0 and tau_baro > 0, "S_baro and tau_baro must be positive (baroreflex)");
-  assert(G_E*S_baro < 1 and G_R*S_baro < 1, "G_E S_baro and G_R S_baro must be below 1 (the factors stay positive)");
+  assert(G_E*S_baro < 1 and G_R*S_baro < 1 and G_R_spl*S_baro < 1, "G_E S_baro, G_R S_baro and G_R_spl S_baro must be below 1 (the factors stay positive)");
   assert(C_pa > 0 and C_pu > 0 and R_pa > 0 and R_pu > 0 and R_vc > 0, "the pulmonary compliances and resistances and R_vc must be positive");
   der(phi) = 1/T_cycle;
   t_v = T_cycle*(phi - floor(phi));
@@ -162,6 +168,8 @@ equation
   e_baro = S_baro*tanh((P_set - P_baro)/S_baro);
   dR_baro = G_R*e_baro;
   dV_baro = G_V*e_baro;
+  dR_baro_spl = G_R_spl*e_baro;
+  dV_baro_spl = G_V_spl*e_baro;
   f_E = 1 + G_E*e_baro;
   E_lv = E_min_lv + (f_E*E_max_lv - E_min_lv)*act_v;
   E_rv = E_min_rv + (f_E*E_max_rv - E_min_rv)*act_v;

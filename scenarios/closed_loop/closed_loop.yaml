@@ -78,9 +78,11 @@ components:
       P_pa_0: 1589.1
       P_pu_0: 1234.79
       P_baro_0: 11940.3
-      G_E: 0.000135
-      G_R: 0.000105
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -129,6 +131,8 @@ components:
       P_v_gut_0: 1290.85
       P_a_spl_0: 8923.74
       P_v_spl_0: 1288.48
+      V_s_0: 0
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
@@ -136,8 +140,12 @@ components:
       P_t_2_0: 612.286
       P_t_3_0: 612.286
       P_rec_0: 1026.28
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      P_d_1_0: 829.3
+      P_d_2_0: 829.3
+      P_d_3_0: 829.3
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

@@ -54,27 +54,36 @@ PERIODIC_START = {
     "heart": {"V_la_0": 3.95947e-05, "V_lv_0": 0.000124717, "V_ra_0": 1.98766e-05,
               "V_rv_0": 0.000115323, "P_pa_0": 1589.1, "P_pu_0": 1234.79, "P_baro_0": 11940.3},
     "splanchnic": {"P_a_gut_0": 8962.6, "P_v_gut_0": 1290.85, "P_a_spl_0": 8923.74,
-                   "P_v_spl_0": 1288.48},
+                   "P_v_spl_0": 1288.48, "V_s_0": 0.0},
     "beds": {"P_C_car_l_0": 7977.24, "P_C_car_r_0": 7980.83, "P_C_bra_l_0": 7784.17,
              "P_C_bra_r_0": 7791.49, "P_C_ren_l_0": 7944.92, "P_C_ren_r_0": 7960.42,
              "P_C_ili_l_0": 7975.99, "P_C_ili_r_0": 7975.72, "P_sv_0": 835.763,
              "V_s_0": 9.23107e-07},
-    "liver": {"P_t_1_0": 612.286, "P_t_2_0": 612.286, "P_t_3_0": 612.286, "P_rec_0": 1026.28},
+    "liver": {"P_t_1_0": 612.286, "P_t_2_0": 612.286, "P_t_3_0": 612.286, "P_rec_0": 1026.28,
+              "P_d_1_0": 829.3, "P_d_2_0": 829.3, "P_d_3_0": 829.3},
 }
 
-#: the remnant's sinusoidal recruitment (Cosim.Organs.LiverPortalFlow; docs/hepatectomy.md,
-#: "Recruitment and baroreflex"): Linehan's distensible law of the bed's mean pressure
-#: P_s = (P_t + P_rec)/2 (lobe pressure and low-pass filtered portal pressure), capped at
-#: c_max = 1 + 1/k_sat = 3, alpha_rec fitted with the 0-D loop to the measured portal pressure
-#: rises at 75-80 % (+20 to +40 %); P_t_ref: the intact loop's P_s (INTACT_REFERENCES), so that
-#: the intact liver has c = 1
-RECRUITMENT = {"alpha_rec": 1.5e-3, "k_sat": 0.5, "beta_rec": 0.5, "tau_rec": 1.0}
-#: the baroreflex (Cosim.Organs.Heart, gains of Heldt et al. 2002 relative to the loop's
-#: ventricles and beds); P_set: the intact loop's mean aortic-root pressure (INTACT_REFERENCES)
-BAROREFLEX = {"G_E": 1.35e-4, "G_R": 1.05e-4, "G_V": 1.05e-7, "S_baro": 2399.8,
-              "tau_baro": 3.0}
+#: the remnant's sinusoidal recruitment (Cosim.Organs.LiverPortalFlow, the one-sided law
+#: law_rec = 2; docs/hepatectomy.md): the conductance factor of a lobe is 1 at and below the
+#: reference distending pressure and rises smoothly to the ceiling c_max = 3 above it, a
+#: function of the bed's mean pressure (P_t + P_pv)/2 low-pass filtered over tau_rec;
+#: c_max = 3: the conductance per gram of a 75 % remnant, 2.8 times the intact one (Bucur et
+#: al. 2017's gradient and flow); alpha_rec = 6e-3 1/Pa (half the rise 1.25 mmHg above the
+#: reference) chosen with the 0-D loop for the measured portal pressure rises at 75-80 % (the
+#: trade-off with c_max: docs/hepatectomy.md); P_t_ref: the intact loop's mean distending
+#: pressure (INTACT_REFERENCES), so that the intact liver has c = 1
+RECRUITMENT = {"law_rec": 2, "alpha_rec": 6e-3, "c_max": 3.0, "beta_rec": 0.5, "tau_rec": 1.0}
+#: the baroreflex (Cosim.Organs.Heart), the nominal gains of Heldt et al. 2002 / CVSim made
+#: relative to this loop's compartments (docs/organ-models.md, the Heart's baroreflex):
+#: arteriolar resistance 0.13 PRU/mmHg per bed (3.2 %/mmHg on the non-splanchnic beds,
+#: 4.3 %/mmHg on the splanchnic bed), left end-systolic compliance 0.007 ml/mmHg^2
+#: (1.75 %/mmHg of elastance), venous unstressed volume 14 ml/mmHg extrasplanchnic and
+#: 13 ml/mmHg splanchnic; P_set: the intact loop's mean aortic-root pressure (INTACT_REFERENCES)
+BAROREFLEX = {"G_E": 1.31e-4, "G_R": 2.39e-4, "G_V": 1.05e-7, "G_R_spl": 3.25e-4,
+              "G_V_spl": 9.75e-8, "S_baro": 2399.8, "tau_baro": 3.0}
 #: the intact 1-D loop's mean aortic-root pressure (filtered, heart.P_baro) and the mean of its
-#: liver's recruiting pressure P_s = (P_t + P_rec)/2 [Pa], from a run of closed_loop.yaml with
+#: liver's distending pressure P_s = (P_t + P_pv)/2 [Pa] (its filtered P_d of the one-sided
+#: law; P_rec of the previous law in place of P_pv), from a run of closed_loop.yaml with
 #: both mechanisms off (they then hold the loop where it was)
 INTACT_REFERENCES = {"P_set": 12015.0, "P_t_ref": 829.3}
 
@@ -118,7 +127,9 @@ def write(out: Path, liver: dict | None = None,
     ``liver``: parameters of the liver beyond its start values and its recruitment
     (RECRUITMENT, off if ``rigid_liver``); ``start``: the components' start values (default
     PERIODIC_START, the intact loop's periodic state). The heart's baroreflex (BAROREFLEX)
-    drives the systemic beds' resistances through the link ``beds.dR_baro <- heart.dR_baro``."""
+    drives the systemic beds through the links ``beds.dR_baro <- heart.dR_baro``,
+    ``beds.dV_baro <- heart.dV_baro`` and the splanchnic beds through
+    ``splanchnic.dR_baro <- heart.dR_baro_spl``, ``splanchnic.dV_baro <- heart.dV_baro_spl``."""
     start = start or PERIODIC_START
     tree = json.loads((HERE / "tree.json").read_text())
     lines = ["# Written by scenarios/closed_loop/write_closed_loop.py (its docstring describes the",
@@ -174,6 +185,9 @@ def write(out: Path, liver: dict | None = None,
         if name == "beds":
             lines.append("    inputs: {dR_baro: {from: heart.dR_baro}, "
                          "dV_baro: {from: heart.dV_baro}}   # the baroreflex")
+        if name == "splanchnic":
+            lines.append("    inputs: {dR_baro: {from: heart.dR_baro_spl}, "
+                         "dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half")
     lines += [
         "numerics: {order: 2, limiter: mc}",
         "run:",
@@ -303,17 +317,23 @@ def resected_start(percent: float, intact_0d: dict | None = None,
 #: the 1-D run that refines a resection's start (:func:`refined_start`): its length and the
 #: cycle from which on its cycle starts are fitted
 REFINE_CYCLES, REFINE_FROM = 20, 8
-#: Newton steps of :func:`refined_start` per resection (default 1): at 90 % the slow mode
-#: (x0.955 per cycle after the first step) is fitted and removed by a second
-REFINE_STEPS = {90: 2}
+#: the refinement of each resection's start, a list of (cycles, extrapolate) runs of
+#: :func:`refined_start` (default one of REFINE_CYCLES, extrapolated). At 80 and 90 % the
+#: slow transient with the full baroreflex (its venous volumes, the splanchnic veins) is not
+#: one geometric mode (the gut's venous pressure falls, then rises, from cycle to cycle), so
+#: the extrapolation misses: there the start is the state after long runs, not extrapolated
+REFINE_PLAN = {80: [(40, False)], 90: [(40, False), (40, False)]}
 #: the states of the regulation (the baroreflex's filtered pressure and venous volume shift,
 #: the recruitment's filtered pressure): they follow the slow mode within seconds, so
 #: :func:`refined_start` takes them from the run's last cycle start instead of extrapolating
 #: them back along the slow mode (which set the 90 % reflex the wrong way)
-REGULATION_STATES = (("heart", "P_baro_0"), ("beds", "V_s_0"), ("liver", "P_rec_0"))
+REGULATION_STATES = (("heart", "P_baro_0"), ("beds", "V_s_0"), ("splanchnic", "V_s_0"),
+                     ("liver", "P_rec_0"), ("liver", "P_d_1_0"), ("liver", "P_d_2_0"),
+                     ("liver", "P_d_3_0"))
 
 
-def refined_start(percent: float, start: dict, rigid_liver: bool = False) -> dict:
+def refined_start(percent: float, start: dict, rigid_liver: bool = False,
+                  cycles: int = REFINE_CYCLES, extrapolate: bool = True) -> dict:
     """``start`` moved so that the 1-D loop starts on its own periodic state: the loop (1-D
     vessels from rest, components from ``start``) runs REFINE_CYCLES cycles; after the first
     few the fast modes (heart, arteries: time constants near a second) are gone and what is
@@ -326,7 +346,8 @@ def refined_start(percent: float, start: dict, rigid_liver: bool = False) -> dic
     vessels' filling from rest adds, the same in every run): from there the slow mode is not
     excited. The regulation's states (REGULATION_STATES) are the last cycle start's. The
     components' blood volume is then set back to that of ``start`` through the systemic
-    venous pool, so that the scenario holds the blood of the run."""
+    venous pool, so that the scenario holds the blood of the run. ``cycles`` replaces
+    REFINE_CYCLES; ``extrapolate=False``: the new start is the run's last cycle start."""
     import tempfile
 
     import numpy as np
@@ -340,11 +361,11 @@ def refined_start(percent: float, start: dict, rigid_liver: bool = False) -> dic
         write(path, resected_liver(percent), start=start, rigid_liver=rigid_liver)
         scen = loader.load(path)
         res = run(scen.solver(), probes=scen.probes(),
-                  stop=StopAfterCycles(scen.period, REFINE_CYCLES),
+                  stop=StopAfterCycles(scen.period, cycles),
                   sample_interval=scen.sample_interval, period=scen.period)
     comp = res.components
     at = [int(np.argmin(np.abs(comp.t - n * scen.period)))
-          for n in range(REFINE_FROM, REFINE_CYCLES + 1)]
+          for n in range(REFINE_FROM, cycles + 1)]
 
     def states(k):
         return {c: {key: float(comp.values(f"{c}.{key[:-2]}")[k]) for key in values}
@@ -353,17 +374,17 @@ def refined_start(percent: float, start: dict, rigid_liver: bool = False) -> dic
     gut = comp.values("splanchnic.P_v_gut")[at]
     d = np.diff(gut)
     rho = float(np.dot(d[1:], d[:-1]) / np.dot(d[:-1], d[:-1])) if np.any(d[:-1]) else 0.0
-    if not 0.0 < rho < 0.995 or not (np.all(d > 0) or np.all(d < 0)):
+    if not extrapolate or not 0.0 < rho < 0.995 or not (np.all(d > 0) or np.all(d < 0)):
         rho = 0.0     # no geometric decay seen (or the mode is gone): keep the last state
     last, before = states(at[-1]), states(at[-2])
     limit = {c: {k: v + (v - before[c][k]) * rho / (1.0 - rho) for k, v in values.items()}
              for c, values in last.items()}
-    back = rho ** -REFINE_CYCLES if rho else 0.0
+    back = rho ** -cycles if rho else 0.0
     refined = {c: {k: v - (last[c][k] - limit[c][k]) * back for k, v in values.items()}
                for c, values in start.items()} if rho else last
     for c, k in REGULATION_STATES:      # own, faster dynamics: not the slow mode's
         refined[c][k] = last[c][k]
-    print(f"{percent} %: P_v_gut at cycles {REFINE_FROM}-{REFINE_CYCLES}: "
+    print(f"{percent} %: P_v_gut at cycles {REFINE_FROM}-{cycles}: "
           f"{' '.join(f'{g:.1f}' for g in gut)} Pa; slow mode x{rho:.4f} per cycle; "
           f"limit {limit['splanchnic']['P_v_gut_0']:.1f} Pa; start "
           f"{start['splanchnic']['P_v_gut_0']:.1f} -> {refined['splanchnic']['P_v_gut_0']:.1f} Pa",
@@ -392,8 +413,9 @@ def write_resections(percents=RESECTIONS, refine: bool = True, rigid_liver: bool
     suffix = "_rigid" if rigid_liver else ""
     for percent in percents:
         start = resected_start(percent, intact_0d, rigid_liver)
-        for _ in range(REFINE_STEPS.get(percent, 1) if refine else 0):
-            start = refined_start(percent, start, rigid_liver)
+        for cycles, extrapolate in (REFINE_PLAN.get(percent, [(REFINE_CYCLES, True)])
+                                    if refine else []):
+            start = refined_start(percent, start, rigid_liver, cycles, extrapolate)
         kind = ", rigid liver (no sinusoidal recruitment)" if rigid_liver else ""
         write(folder / f"closed_loop_resected_{percent}{suffix}.yaml", resected_liver(percent),
               title=f"closed-loop circulation, {percent} % of the liver resected{kind}",

@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.87252e-05
-      V_lv_0: 0.000122203
-      V_ra_0: 1.86226e-05
-      V_rv_0: 0.000108343
-      P_pa_0: 1533.42
-      P_pu_0: 1203.81
-      P_baro_0: 11931.8
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.87486e-05
+      V_lv_0: 0.000122185
+      V_ra_0: 1.92191e-05
+      V_rv_0: 0.000111495
+      P_pa_0: 1548.86
+      P_pu_0: 1206.05
+      P_baro_0: 11933.6
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7750.09
-      P_C_car_r_0: 7753.59
-      P_C_bra_l_0: 7553.14
-      P_C_bra_r_0: 7560.53
-      P_C_ren_l_0: 7718.98
-      P_C_ren_r_0: 7734.73
-      P_C_ili_l_0: 7750.4
-      P_C_ili_r_0: 7750.13
-      P_sv_0: 855.665
-      V_s_0: 2.66643e-06
+      P_C_car_l_0: 7971.26
+      P_C_car_r_0: 7974.82
+      P_C_bra_l_0: 7775.54
+      P_C_bra_r_0: 7782.85
+      P_C_ren_l_0: 7940.28
+      P_C_ren_r_0: 7955.7
+      P_C_ili_l_0: 7970.99
+      P_C_ili_r_0: 7970.72
+      P_sv_0: 857.201
+      V_s_0: 2.44327e-06
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8772.61
-      P_v_gut_0: 1341.7
-      P_a_spl_0: 8735.93
-      P_v_spl_0: 1349.03
+      P_a_gut_0: 8959.05
+      P_v_gut_0: 1321.55
+      P_a_spl_0: 8923.4
+      P_v_spl_0: 1349.77
+      V_s_0: 2.23381e-06
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 590.483
-      P_t_2_0: 590.483
-      P_t_3_0: 590.483
-      P_rec_0: 1090.15
+      P_t_1_0: 609.359
+      P_t_2_0: 609.359
+      P_t_3_0: 609.359
+      P_rec_0: 1103.4
+      P_d_1_0: 879.465
+      P_d_2_0: 879.465
+      P_d_3_0: 879.465
       M: 1.05
       M_1: 0.63
       M_2: 0.315
@@ -143,8 +150,9 @@ components:
       R_ha: 2.61486e+09
       R_pv: 3.35238e+07
       R_l: 6.28571e+06
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

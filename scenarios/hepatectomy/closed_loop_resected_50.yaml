@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.82318e-05
-      V_lv_0: 0.000120668
-      V_ra_0: 1.86829e-05
-      V_rv_0: 0.00010846
-      P_pa_0: 1519.84
-      P_pu_0: 1188.02
-      P_baro_0: 11906.4
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.825e-05
+      V_lv_0: 0.000120686
+      V_ra_0: 1.89263e-05
+      V_rv_0: 0.000109749
+      P_pa_0: 1526.61
+      P_pu_0: 1189.24
+      P_baro_0: 11921.4
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7889.79
-      P_C_car_r_0: 7893.33
-      P_C_bra_l_0: 7691.18
-      P_C_bra_r_0: 7698.53
-      P_C_ren_l_0: 7859.28
-      P_C_ren_r_0: 7874.84
-      P_C_ili_l_0: 7890.11
-      P_C_ili_r_0: 7889.84
-      P_sv_0: 833.268
-      V_s_0: 5.54959e-06
+      P_C_car_l_0: 8014.12
+      P_C_car_r_0: 8017.69
+      P_C_bra_l_0: 7815.75
+      P_C_bra_r_0: 7823.05
+      P_C_ren_l_0: 7983.74
+      P_C_ren_r_0: 7999.16
+      P_C_ili_l_0: 8014.22
+      P_C_ili_r_0: 8013.95
+      P_sv_0: 836.39
+      V_s_0: 3.92144e-06
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8900.25
-      P_v_gut_0: 1407.03
-      P_a_spl_0: 8862.77
-      P_v_spl_0: 1412.29
+      P_a_gut_0: 9013.61
+      P_v_gut_0: 1398.16
+      P_a_spl_0: 8977.24
+      P_v_spl_0: 1418.48
+      V_s_0: 3.6064e-06
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 640.342
-      P_t_2_0: 640.342
-      P_t_3_0: 640.342
-      P_rec_0: 1155.71
+      P_t_1_0: 640.727
+      P_t_2_0: 640.727
+      P_t_3_0: 640.727
+      P_rec_0: 1167.26
+      P_d_1_0: 927.318
+      P_d_2_0: 927.318
+      P_d_3_0: 927.318
       M: 0.75
       M_1: 0.45
       M_2: 0.225
@@ -143,8 +150,9 @@ components:
       R_ha: 3.6608e+09
       R_pv: 4.69333e+07
       R_l: 8.8e+06
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.7396e-05
-      V_lv_0: 0.000118114
-      V_ra_0: 1.84073e-05
-      V_rv_0: 0.000106662
-      P_pa_0: 1489.11
-      P_pu_0: 1160.54
-      P_baro_0: 11826.8
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.76205e-05
+      V_lv_0: 0.000118788
+      V_ra_0: 1.87073e-05
+      V_rv_0: 0.000107541
+      P_pa_0: 1498.97
+      P_pu_0: 1168.06
+      P_baro_0: 11876.2
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7960.36
-      P_C_car_r_0: 7963.93
-      P_C_bra_l_0: 7761.13
-      P_C_bra_r_0: 7768.45
-      P_C_ren_l_0: 7930.07
-      P_C_ren_r_0: 7945.59
-      P_C_ili_l_0: 7960.52
-      P_C_ili_r_0: 7960.25
-      P_sv_0: 800.883
-      V_s_0: 1.42157e-05
+      P_C_car_l_0: 8064.43
+      P_C_car_r_0: 8068.03
+      P_C_bra_l_0: 7867.36
+      P_C_bra_r_0: 7874.83
+      P_C_ren_l_0: 8032.01
+      P_C_ren_r_0: 8047.85
+      P_C_ili_l_0: 8063.52
+      P_C_ili_r_0: 8063.23
+      P_sv_0: 790.413
+      V_s_0: 8.9515e-06
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8970.95
-      P_v_gut_0: 1540
-      P_a_spl_0: 8932.98
-      P_v_spl_0: 1543.55
+      P_a_gut_0: 9090.7
+      P_v_gut_0: 1555.25
+      P_a_spl_0: 9053.58
+      P_v_spl_0: 1551.5
+      V_s_0: 8.27717e-06
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 730.739
-      P_t_2_0: 730.739
-      P_t_3_0: 730.739
-      P_rec_0: 1289.52
+      P_t_1_0: 809.756
+      P_t_2_0: 809.756
+      P_t_3_0: 809.756
+      P_rec_0: 1303.06
+      P_d_1_0: 1030.95
+      P_d_2_0: 1030.95
+      P_d_3_0: 1030.95
       M: 0.45
       M_1: 0.27
       M_2: 0.135
@@ -143,8 +150,9 @@ components:
       R_ha: 6.10133e+09
       R_pv: 7.82222e+07
       R_l: 1.46667e+07
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.69625e-05
-      V_lv_0: 0.000116798
-      V_ra_0: 1.819e-05
-      V_rv_0: 0.000105374
-      P_pa_0: 1471.79
-      P_pu_0: 1146.16
-      P_baro_0: 11774.2
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.72181e-05
+      V_lv_0: 0.000117575
+      V_ra_0: 1.84536e-05
+      V_rv_0: 0.000106098
+      P_pa_0: 1481.42
+      P_pu_0: 1154.55
+      P_baro_0: 11845.8
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7950.06
-      P_C_car_r_0: 7953.63
-      P_C_bra_l_0: 7751.6
-      P_C_bra_r_0: 7758.92
-      P_C_ren_l_0: 7919.67
-      P_C_ren_r_0: 7935.21
-      P_C_ili_l_0: 7950.03
-      P_C_ili_r_0: 7949.76
-      P_sv_0: 788.187
-      V_s_0: 1.98989e-05
+      P_C_car_l_0: 8071.62
+      P_C_car_r_0: 8075.23
+      P_C_bra_l_0: 7874.81
+      P_C_bra_r_0: 7882.31
+      P_C_ren_l_0: 8039.25
+      P_C_ren_r_0: 8054.96
+      P_C_ili_l_0: 8070.37
+      P_C_ili_r_0: 8070.07
+      P_sv_0: 779.795
+      V_s_0: 1.22783e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8963.45
-      P_v_gut_0: 1610.29
-      P_a_spl_0: 8925.5
-      P_v_spl_0: 1614.06
+      P_a_gut_0: 9103.12
+      P_v_gut_0: 1625.25
+      P_a_spl_0: 9067.03
+      P_v_spl_0: 1621.41
+      V_s_0: 1.13663e-05
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 768.352
-      P_t_2_0: 768.352
-      P_t_3_0: 768.352
-      P_rec_0: 1362.33
+      P_t_1_0: 844.813
+      P_t_2_0: 844.813
+      P_t_3_0: 844.813
+      P_rec_0: 1377.7
+      P_d_1_0: 1084.7
+      P_d_2_0: 1084.7
+      P_d_3_0: 1084.7
       M: 0.375
       M_1: 0.225
       M_2: 0.1125
@@ -143,8 +150,9 @@ components:
       R_ha: 7.3216e+09
       R_pv: 9.38667e+07
       R_l: 1.76e+07
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.62579e-05
-      V_lv_0: 0.000114661
-      V_ra_0: 1.78091e-05
-      V_rv_0: 0.000103162
-      P_pa_0: 1443.16
-      P_pu_0: 1122.74
-      P_baro_0: 11679.5
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.66213e-05
+      V_lv_0: 0.000115786
+      V_ra_0: 1.7899e-05
+      V_rv_0: 0.000103778
+      P_pa_0: 1455.01
+      P_pu_0: 1134.49
+      P_baro_0: 11794.9
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7908.73
-      P_C_car_r_0: 7912.31
-      P_C_bra_l_0: 7712.23
-      P_C_bra_r_0: 7719.55
-      P_C_ren_l_0: 7878.05
-      P_C_ren_r_0: 7893.64
-      P_C_ili_l_0: 7908.31
-      P_C_ili_r_0: 7908.04
-      P_sv_0: 770.273
-      V_s_0: 3.00741e-05
+      P_C_car_l_0: 8031.93
+      P_C_car_r_0: 8035.49
+      P_C_bra_l_0: 7833.21
+      P_C_bra_r_0: 7840.5
+      P_C_ren_l_0: 8002.15
+      P_C_ren_r_0: 8017.73
+      P_C_ili_l_0: 8032.28
+      P_C_ili_r_0: 8032.02
+      P_sv_0: 832.266
+      V_s_0: 1.78288e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8927.62
-      P_v_gut_0: 1725.26
-      P_a_spl_0: 8889.84
-      P_v_spl_0: 1729.93
+      P_a_gut_0: 9069.53
+      P_v_gut_0: 1618.41
+      P_a_spl_0: 9033.87
+      P_v_spl_0: 1648.47
+      V_s_0: 1.65203e-05
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 818.147
-      P_t_2_0: 818.147
-      P_t_3_0: 818.147
-      P_rec_0: 1484.71
+      P_t_1_0: 771.036
+      P_t_2_0: 771.036
+      P_t_3_0: 771.036
+      P_rec_0: 1495.14
+      P_d_1_0: 1166.33
+      P_d_2_0: 1166.33
+      P_d_3_0: 1166.33
       M: 0.3
       M_1: 0.18
       M_2: 0.09
@@ -143,8 +150,9 @@ components:
       R_ha: 9.152e+09
       R_pv: 1.17333e+08
       R_l: 2.2e+07
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.15742e-05
-      V_lv_0: 0.000100459
-      V_ra_0: 1.54225e-05
-      V_rv_0: 8.96383e-05
-      P_pa_0: 1256.85
-      P_pu_0: 967.485
-      P_baro_0: 10856.5
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.30721e-05
+      V_lv_0: 0.000105075
+      V_ra_0: 1.59017e-05
+      V_rv_0: 9.24676e-05
+      P_pa_0: 1306.7
+      P_pu_0: 1016
+      P_baro_0: 11415.2
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7459.47
-      P_C_car_r_0: 7463.06
-      P_C_bra_l_0: 7283.99
-      P_C_bra_r_0: 7291.31
-      P_C_ren_l_0: 7426.32
-      P_C_ren_r_0: 7441.82
-      P_C_ili_l_0: 7455.4
-      P_C_ili_r_0: 7455.13
-      P_sv_0: 635.345
-      V_s_0: 0.000108699
+      P_C_car_l_0: 7990.72
+      P_C_car_r_0: 7994.31
+      P_C_bra_l_0: 7803.94
+      P_C_bra_r_0: 7811.26
+      P_C_ren_l_0: 7959.86
+      P_C_ren_r_0: 7975.36
+      P_C_ili_l_0: 7988.51
+      P_C_ili_r_0: 7988.24
+      P_sv_0: 670.988
+      V_s_0: 5.67863e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8506.97
-      P_v_gut_0: 2564.37
-      P_a_spl_0: 8469.79
-      P_v_spl_0: 2562.29
+      P_a_gut_0: 9125.31
+      P_v_gut_0: 2425.32
+      P_a_spl_0: 9089.23
+      P_v_spl_0: 2423.26
+      V_s_0: 5.1873e-05
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 693.396
-      P_t_2_0: 693.396
-      P_t_3_0: 693.396
-      P_rec_0: 2356.5
+      P_t_1_0: 687.938
+      P_t_2_0: 687.938
+      P_t_3_0: 687.938
+      P_rec_0: 2233.65
+      P_d_1_0: 909.563
+      P_d_2_0: 909.563
+      P_d_3_0: 909.563
       M: 0.3
       M_1: 0.18
       M_2: 0.09

@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.30484e-05
-      V_lv_0: 0.000104957
-      V_ra_0: 1.59066e-05
-      V_rv_0: 9.23756e-05
-      P_pa_0: 1310.62
-      P_pu_0: 1015.88
-      P_baro_0: 11156.7
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.42698e-05
+      V_lv_0: 0.000108687
+      V_ra_0: 1.65873e-05
+      V_rv_0: 9.57333e-05
+      P_pa_0: 1354.5
+      P_pu_0: 1055.76
+      P_baro_0: 11569.4
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7617.71
-      P_C_car_r_0: 7621.34
-      P_C_bra_l_0: 7432.57
-      P_C_bra_r_0: 7439.95
-      P_C_ren_l_0: 7584.47
-      P_C_ren_r_0: 7600.55
-      P_C_ili_l_0: 7614.86
-      P_C_ili_r_0: 7614.59
-      P_sv_0: 670.542
-      V_s_0: 8.17949e-05
+      P_C_car_l_0: 8073.78
+      P_C_car_r_0: 8077.39
+      P_C_bra_l_0: 7883.11
+      P_C_bra_r_0: 7890.57
+      P_C_ren_l_0: 8043.06
+      P_C_ren_r_0: 8057.32
+      P_C_ili_l_0: 8070.58
+      P_C_ili_r_0: 8070.26
+      P_sv_0: 700.054
+      V_s_0: 3.889e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8681.57
-      P_v_gut_0: 2308.66
-      P_a_spl_0: 8644.92
-      P_v_spl_0: 2319.1
+      P_a_gut_0: 9128.92
+      P_v_gut_0: 2158.28
+      P_a_spl_0: 9100.81
+      P_v_spl_0: 2166.35
+      V_s_0: 3.61107e-05
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 1013.41
-      P_t_2_0: 1013.41
-      P_t_3_0: 1013.41
-      P_rec_0: 2091.35
+      P_t_1_0: 1050.31
+      P_t_2_0: 1050.31
+      P_t_3_0: 1050.31
+      P_rec_0: 1960.76
+      P_d_1_0: 1476.73
+      P_d_2_0: 1476.73
+      P_d_3_0: 1476.73
       M: 0.15
       M_1: 0.09
       M_2: 0.045
@@ -143,8 +150,9 @@ components:
       R_ha: 1.8304e+10
       R_pv: 2.34667e+08
       R_l: 4.4e+07
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

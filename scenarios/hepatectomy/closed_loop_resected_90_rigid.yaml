@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 2.61197e-05
-      V_lv_0: 8.40539e-05
-      V_ra_0: 1.25589e-05
-      V_rv_0: 7.37805e-05
-      P_pa_0: 1035.22
-      P_pu_0: 785.996
-      P_baro_0: 9606.37
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 2.89364e-05
+      V_lv_0: 9.2653e-05
+      V_ra_0: 1.35167e-05
+      V_rv_0: 7.91914e-05
+      P_pa_0: 1133.42
+      P_pu_0: 877.834
+      P_baro_0: 10873.2
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 6618.72
-      P_C_car_r_0: 6622.31
-      P_C_bra_l_0: 6467.74
-      P_C_bra_r_0: 6475.06
-      P_C_ren_l_0: 6582.46
-      P_C_ren_r_0: 6597.96
-      P_C_ili_l_0: 6610.58
-      P_C_ili_r_0: 6610.31
-      P_sv_0: 486.911
-      V_s_0: 0.000190771
+      P_C_car_l_0: 7793.87
+      P_C_car_r_0: 7797.46
+      P_C_bra_l_0: 7622.66
+      P_C_bra_r_0: 7629.98
+      P_C_ren_l_0: 7761.55
+      P_C_ren_r_0: 7777.05
+      P_C_ili_l_0: 7788.99
+      P_C_ili_r_0: 7788.72
+      P_sv_0: 562.973
+      V_s_0: 0.000108169
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 7729.54
-      P_v_gut_0: 3487.07
-      P_a_spl_0: 7694.24
-      P_v_spl_0: 3485.18
+      P_a_gut_0: 9008.12
+      P_v_gut_0: 3283.19
+      P_a_spl_0: 8974.02
+      P_v_spl_0: 3281.23
+      V_s_0: 9.95855e-05
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 762.8
-      P_t_2_0: 762.8
-      P_t_3_0: 762.8
-      P_rec_0: 3331.94
+      P_t_1_0: 761.526
+      P_t_2_0: 761.526
+      P_t_3_0: 761.526
+      P_rec_0: 3141.07
+      P_d_1_0: 988.086
+      P_d_2_0: 988.086
+      P_d_3_0: 988.086
       M: 0.15
       M_1: 0.09
       M_2: 0.045

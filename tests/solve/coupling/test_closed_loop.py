@@ -54,7 +54,10 @@ def test_the_intact_loop_is_human_haemodynamics(loop):
     assert 0.9 <= liver["c_1"].mean() <= 1.1
     assert abs(heart["dR_baro"].mean()) < 0.01 and abs(heart["f_E"].mean() - 1) < 0.01
     beds = csv_columns(loop / "component_beds.csv")
-    assert abs(beds["dR_baro"].mean() - heart["dR_baro"].mean()) < 1e-4   # the link
+    assert abs(beds["dR_baro"].mean() - heart["dR_baro"].mean()) < 1e-4   # the links
+    splanchnic = csv_columns(loop / "component_splanchnic.csv")
+    assert abs(splanchnic["dR_baro"].mean() - heart["dR_baro_spl"].mean()) < 1e-4
+    assert abs(heart["dR_baro_spl"].mean()) < 0.01
 
 
 @pytest.mark.slow
@@ -86,7 +89,9 @@ def test_the_ports_docs_components_shows_are_the_scenario_s():
     # the baroreflex's links, as the scenario has them
     links = section.split("```yaml\n", 2)[2].split("```", 1)[0]
     inputs = [ln.strip() for ln in links.splitlines() if "inputs:" in ln]
-    assert len(inputs) == 1 and any(ln.strip() == inputs[0] for ln in scenario), inputs
+    assert len(inputs) == 2, inputs
+    for line in inputs:
+        assert any(ln.strip() == line for ln in scenario), line
     import yaml
     nodes = yaml.safe_load(SCENARIO.read_text())["nodes"]
     for node in nodes.values():

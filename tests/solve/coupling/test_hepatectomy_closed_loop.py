@@ -1,11 +1,12 @@
 """Partial hepatectomy in the closed loop (scenarios/hepatectomy/closed_loop_resected_*.yaml):
 the gut still delivers the portal flow, so the portal pressure and the flow per gram of
 remnant rise, as measured (data/hepatectomy/measurements.csv; the directions and magnitudes of
-the liver issue). The remnant's sinusoids are recruited as its portal pressure rises, up to a
-ceiling (Cosim.Organs.LiverPortalFlow, the loop's default), so at 75-80 % the portal pressure
-rises by +30 to +50 % (measured in pigs: +20 to +40 %), and past the ceiling it climbs: it
-doubles at 90 % (measured +104 +/- 58 %). The baroreflex of Cosim.Organs.Heart holds the
-aortic pressure.
+the liver issue). The remnant's sinusoids are recruited as its distending pressure rises
+above the intact one, up to a ceiling (Cosim.Organs.LiverPortalFlow's one-sided law, the
+loop's default), so at 75-80 % the portal pressure rises by +30 to +50 % (measured in pigs:
++20 to +40 %), and past the ceiling it climbs: it doubles at 90 % (measured +104 +/- 58 %).
+The baroreflex of Cosim.Organs.Heart, with its splanchnic half on Cosim.Organs.Splanchnic,
+holds the aortic pressure.
 
 One ``cosim compare`` of the intact loop and the 80 % and 90 % resections, each to its periodic
 state (the resections start near it: scenarios/closed_loop/write_closed_loop.py); the 30-75 %
@@ -166,10 +167,11 @@ def test_the_rigid_liver_is_a_named_mode(percent):
     default = yaml.safe_load((folder / f"closed_loop_resected_{percent}.yaml").read_text())
     liver_r = rigid["components"]["liver"]["parameters"]
     liver_d = default["components"]["liver"]["parameters"]
-    assert liver_r["alpha_rec"] == 0 and liver_d["alpha_rec"] > 0 and liver_d["k_sat"] > 0
+    assert liver_r["alpha_rec"] == 0 and liver_d["alpha_rec"] > 0 and liver_d["c_max"] > 1
+    assert liver_d["law_rec"] == 2                   # the one-sided law
     for key in ("M", "M_1", "R_ha", "R_pv", "R_l"):
         assert liver_r[key] == liver_d[key], key
-    for c in ("heart", "beds"):          # the baroreflex in both
+    for c in ("heart", "beds", "splanchnic"):          # the baroreflex in both
         assert rigid["components"][c].get("inputs") == default["components"][c].get("inputs")
     assert rigid["components"]["heart"]["parameters"]["G_R"] > 0
 

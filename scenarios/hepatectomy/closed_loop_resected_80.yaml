@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.66213e-05
-      V_lv_0: 0.000115786
-      V_ra_0: 1.7899e-05
-      V_rv_0: 0.000103778
-      P_pa_0: 1455.01
-      P_pu_0: 1134.49
-      P_baro_0: 11794.9
+      V_la_0: 3.66271e-05
+      V_lv_0: 0.000115792
+      V_ra_0: 1.8081e-05
+      V_rv_0: 0.000104004
+      P_pa_0: 1455.82
+      P_pu_0: 1134.73
+      P_baro_0: 11796.2
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 8031.93
-      P_C_car_r_0: 8035.49
-      P_C_bra_l_0: 7833.21
-      P_C_bra_r_0: 7840.5
-      P_C_ren_l_0: 8002.15
-      P_C_ren_r_0: 8017.73
-      P_C_ili_l_0: 8032.28
-      P_C_ili_r_0: 8032.02
-      P_sv_0: 832.266
-      V_s_0: 1.78288e-05
+      P_C_car_l_0: 8078.12
+      P_C_car_r_0: 8081.74
+      P_C_bra_l_0: 7882.13
+      P_C_bra_r_0: 7889.64
+      P_C_ren_l_0: 8045.96
+      P_C_ren_r_0: 8061.42
+      P_C_ili_l_0: 8076.42
+      P_C_ili_r_0: 8076.12
+      P_sv_0: 764.206
+      V_s_0: 1.72745e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9069.53
-      P_v_gut_0: 1618.41
-      P_a_spl_0: 9033.87
-      P_v_spl_0: 1648.47
-      V_s_0: 1.65203e-05
+      P_a_gut_0: 9116.01
+      P_v_gut_0: 1728.83
+      P_a_spl_0: 9081.52
+      P_v_spl_0: 1726.32
+      V_s_0: 1.60392e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 771.036
-      P_t_2_0: 771.036
-      P_t_3_0: 771.036
-      P_rec_0: 1495.14
-      P_d_1_0: 1166.33
-      P_d_2_0: 1166.33
-      P_d_3_0: 1166.33
+      P_t_1_0: 890.765
+      P_t_2_0: 890.765
+      P_t_3_0: 890.765
+      P_rec_0: 1489.9
+      P_d_1_0: 1162.61
+      P_d_2_0: 1162.61
+      P_d_3_0: 1162.61
       M: 0.3
       M_1: 0.18
       M_2: 0.09

@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.42698e-05
-      V_lv_0: 0.000108687
-      V_ra_0: 1.65873e-05
-      V_rv_0: 9.57333e-05
-      P_pa_0: 1354.5
-      P_pu_0: 1055.76
-      P_baro_0: 11569.4
+      V_la_0: 3.40175e-05
+      V_lv_0: 0.000107925
+      V_ra_0: 1.64579e-05
+      V_rv_0: 9.50059e-05
+      P_pa_0: 1344.05
+      P_pu_0: 1047.34
+      P_baro_0: 11538.7
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 8073.78
-      P_C_car_r_0: 8077.39
-      P_C_bra_l_0: 7883.11
-      P_C_bra_r_0: 7890.57
-      P_C_ren_l_0: 8043.06
-      P_C_ren_r_0: 8057.32
-      P_C_ili_l_0: 8070.58
-      P_C_ili_r_0: 8070.26
-      P_sv_0: 700.054
-      V_s_0: 3.889e-05
+      P_C_car_l_0: 8076.73
+      P_C_car_r_0: 8080.34
+      P_C_bra_l_0: 7886.68
+      P_C_bra_r_0: 7894.13
+      P_C_ren_l_0: 8046.18
+      P_C_ren_r_0: 8060.31
+      P_C_ili_l_0: 8073.35
+      P_C_ili_r_0: 8073.03
+      P_sv_0: 691.67
+      V_s_0: 4.44447e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9128.92
-      P_v_gut_0: 2158.28
-      P_a_spl_0: 9100.81
-      P_v_spl_0: 2166.35
-      V_s_0: 3.61107e-05
+      P_a_gut_0: 9136.34
+      P_v_gut_0: 2235.27
+      P_a_spl_0: 9107.9
+      P_v_spl_0: 2233.54
+      V_s_0: 4.12701e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 1050.31
-      P_t_2_0: 1050.31
-      P_t_3_0: 1050.31
-      P_rec_0: 1960.76
-      P_d_1_0: 1476.73
-      P_d_2_0: 1476.73
-      P_d_3_0: 1476.73
+      P_t_1_0: 1070.94
+      P_t_2_0: 1070.94
+      P_t_3_0: 1070.94
+      P_rec_0: 2030.34
+      P_d_1_0: 1523.28
+      P_d_2_0: 1523.28
+      P_d_3_0: 1523.28
       M: 0.15
       M_1: 0.09
       M_2: 0.045

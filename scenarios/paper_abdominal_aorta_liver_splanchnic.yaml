@@ -47,6 +47,7 @@ components:
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters: {P_a_gut_0: 8209.7, P_v_gut_0: 1088.8, P_a_spl_0: 8207.2, P_v_spl_0: 1088.3}
+    inputs: {dR_baro: 0, dV_baro: 0 ml}   # no baroreflex (no heart) in the open loop
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters: {P_t_1_0: 532.83, P_t_2_0: 532.83, P_t_3_0: 532.83}

@@ -69,7 +69,7 @@ def _mean(means, percent, quantity):
 def test_every_run_reached_its_periodic_state(compared):
     """The intact loop and the 80 % and 90 % resections reach the tolerance (1e-3 of each
     point's pulse pressure from cycle to cycle) within their 60 cycles (docs/hepatectomy.md:
-    15, 13 and 26 cycles)."""
+    24, 14 and 23 cycles)."""
     _, stops, _ = compared
     assert len(stops) == 3
     for scenario, stop in stops.items():

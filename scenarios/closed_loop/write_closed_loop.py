@@ -323,6 +323,12 @@ REFINE_CYCLES, REFINE_FROM = 20, 8
 #: one geometric mode (the gut's venous pressure falls, then rises, from cycle to cycle), so
 #: the extrapolation misses: there the start is the state after long runs, not extrapolated
 REFINE_PLAN = {80: [(40, False)], 90: [(40, False), (40, False)]}
+#: the same for the rigid liver's resections (``--rigid-liver``), whose slow transient (more
+#: blood pooled behind the remnant) is longer: from the 0-D start alone 70-90 % did not reach
+#: their periodic state in 60 cycles
+RIGID_REFINE_PLAN = {30: [(40, False)], 50: [(40, False)], 70: [(40, False)],
+                     75: [(40, False)], 80: [(40, False), (40, False)],
+                     90: [(40, False), (40, False), (60, False)]}
 #: the states of the regulation (the baroreflex's filtered pressure and venous volume shift,
 #: the recruitment's filtered pressure): they follow the slow mode within seconds, so
 #: :func:`refined_start` takes them from the run's last cycle start instead of extrapolating
@@ -413,7 +419,8 @@ def write_resections(percents=RESECTIONS, refine: bool = True, rigid_liver: bool
     suffix = "_rigid" if rigid_liver else ""
     for percent in percents:
         start = resected_start(percent, intact_0d, rigid_liver)
-        for cycles, extrapolate in (REFINE_PLAN.get(percent, [(REFINE_CYCLES, True)])
+        plan = RIGID_REFINE_PLAN if rigid_liver else REFINE_PLAN
+        for cycles, extrapolate in (plan.get(percent, [(REFINE_CYCLES, True)])
                                     if refine else []):
             start = refined_start(percent, start, rigid_liver, cycles, extrapolate)
         kind = ", rigid liver (no sinusoidal recruitment)" if rigid_liver else ""
@@ -426,7 +433,8 @@ def main(argv: list[str]) -> None:
     """No arguments: the intact loop and every resection; else the resections named
     (percentages), e.g. ``write_closed_loop.py 75 90``; ``--rigid-liver``: the resections with
     a rigid portal bed (``closed_loop_resected_<p>_rigid.yaml``: the remnant keeps its intact
-    resistance per gram, as before the recruitment), not the intact loop; ``--no-refine``:
+    resistance per gram, as before the recruitment; RIGID_REFINE_PLAN), not the intact loop;
+    ``--no-refine``:
     the starts from the 0-D loop only (:func:`resected_start`, no 1-D runs: minutes, not
     half an hour, and more cycles of ``cosim run`` to the periodic state)."""
     flags = {"--rigid-liver", "--no-refine"}

@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.85012e-05
-      V_lv_0: 0.000121428
-      V_ra_0: 1.91771e-05
-      V_rv_0: 0.000111217
-      P_pa_0: 1540.14
-      P_pu_0: 1197.93
-      P_baro_0: 11892
+      V_la_0: 3.85989e-05
+      V_lv_0: 0.000121723
+      V_ra_0: 1.93077e-05
+      V_rv_0: 0.000111387
+      P_pa_0: 1543.8
+      P_pu_0: 1201.15
+      P_baro_0: 11900.9
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 8016.24
-      P_C_car_r_0: 8019.83
-      P_C_bra_l_0: 7820.56
-      P_C_bra_r_0: 7827.88
-      P_C_ren_l_0: 7984.85
-      P_C_ren_r_0: 8000.35
-      P_C_ili_l_0: 8015.49
-      P_C_ili_r_0: 8015.22
-      P_sv_0: 809.528
-      V_s_0: 6.34831e-06
+      P_C_car_l_0: 8012.65
+      P_C_car_r_0: 8016.15
+      P_C_bra_l_0: 7819.33
+      P_C_bra_r_0: 7826.67
+      P_C_ren_l_0: 7981.45
+      P_C_ren_r_0: 7997.1
+      P_C_ili_l_0: 8013.07
+      P_C_ili_r_0: 8012.8
+      P_sv_0: 813.54
+      V_s_0: 5.64675e-06
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9024.76
-      P_v_gut_0: 1446.09
-      P_a_spl_0: 8986.19
-      P_v_spl_0: 1443.8
-      V_s_0: 5.03769e-06
+      P_a_gut_0: 9021.08
+      P_v_gut_0: 1430.05
+      P_a_spl_0: 8981.78
+      P_v_spl_0: 1427.02
+      V_s_0: 5.24199e-06
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 618.21
-      P_t_2_0: 618.21
-      P_t_3_0: 618.21
-      P_rec_0: 1190.52
-      P_d_1_0: 835.175
-      P_d_2_0: 835.175
-      P_d_3_0: 835.175
+      P_t_1_0: 678.619
+      P_t_2_0: 678.619
+      P_t_3_0: 678.619
+      P_rec_0: 1171.82
+      P_d_1_0: 647.096
+      P_d_2_0: 647.096
+      P_d_3_0: 647.096
       M: 1.05
       M_1: 0.63
       M_2: 0.315

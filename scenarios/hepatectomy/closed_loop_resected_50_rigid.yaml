@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.73147e-05
-      V_lv_0: 0.000117854
-      V_ra_0: 1.84397e-05
-      V_rv_0: 0.000106938
-      P_pa_0: 1488.13
-      P_pu_0: 1158.06
-      P_baro_0: 11814.3
+      V_la_0: 3.75007e-05
+      V_lv_0: 0.000118414
+      V_ra_0: 1.86358e-05
+      V_rv_0: 0.00010735
+      P_pa_0: 1495.35
+      P_pu_0: 1164.22
+      P_baro_0: 11829.4
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 8035.7
-      P_C_car_r_0: 8039.29
-      P_C_bra_l_0: 7839.79
-      P_C_bra_r_0: 7847.11
-      P_C_ren_l_0: 8004.85
-      P_C_ren_r_0: 8020.35
-      P_C_ili_l_0: 8035.02
-      P_C_ili_r_0: 8034.75
-      P_sv_0: 779.977
-      V_s_0: 1.48193e-05
+      P_C_car_l_0: 8039.93
+      P_C_car_r_0: 8043.47
+      P_C_bra_l_0: 7846.32
+      P_C_bra_r_0: 7853.73
+      P_C_ren_l_0: 8008.52
+      P_C_ren_r_0: 8023.92
+      P_C_ili_l_0: 8039.27
+      P_C_ili_r_0: 8038.99
+      P_sv_0: 785.694
+      V_s_0: 1.34921e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9071.94
-      P_v_gut_0: 1637.7
-      P_a_spl_0: 9033.83
-      P_v_spl_0: 1635.48
-      V_s_0: 1.29036e-05
+      P_a_gut_0: 9063.73
+      P_v_gut_0: 1608.79
+      P_a_spl_0: 9027.2
+      P_v_spl_0: 1605.99
+      V_s_0: 1.25269e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 629.178
-      P_t_2_0: 629.178
-      P_t_3_0: 629.178
-      P_rec_0: 1394.6
-      P_d_1_0: 846.713
-      P_d_2_0: 846.713
-      P_d_3_0: 846.713
+      P_t_1_0: 702.594
+      P_t_2_0: 702.594
+      P_t_3_0: 702.594
+      P_rec_0: 1362.96
+      P_d_1_0: 662.118
+      P_d_2_0: 662.118
+      P_d_3_0: 662.118
       M: 0.75
       M_1: 0.45
       M_2: 0.225

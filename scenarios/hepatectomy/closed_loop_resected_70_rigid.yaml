@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.51416e-05
-      V_lv_0: 0.000111306
-      V_ra_0: 1.71251e-05
-      V_rv_0: 9.93996e-05
-      P_pa_0: 1394.59
-      P_pu_0: 1085.23
-      P_baro_0: 11629.4
+      V_la_0: 3.54967e-05
+      V_lv_0: 0.000112374
+      V_ra_0: 1.73922e-05
+      V_rv_0: 0.00010025
+      P_pa_0: 1408.42
+      P_pu_0: 1097
+      P_baro_0: 11661.4
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 8031.56
-      P_C_car_r_0: 8035.15
-      P_C_bra_l_0: 7839.04
-      P_C_bra_r_0: 7846.36
-      P_C_ren_l_0: 8000.95
-      P_C_ren_r_0: 8016.45
-      P_C_ili_l_0: 8030.32
-      P_C_ili_r_0: 8030.05
-      P_sv_0: 724.5
-      V_s_0: 3.45825e-05
+      P_C_car_l_0: 8061.69
+      P_C_car_r_0: 8065.26
+      P_C_bra_l_0: 7870.42
+      P_C_bra_r_0: 7877.88
+      P_C_ren_l_0: 8030.82
+      P_C_ren_r_0: 8045.44
+      P_C_ili_l_0: 8059.46
+      P_C_ili_r_0: 8059.15
+      P_sv_0: 731.527
+      V_s_0: 3.16066e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9119.54
-      P_v_gut_0: 2026.14
-      P_a_spl_0: 9082.44
-      P_v_spl_0: 2024.02
-      V_s_0: 3.12551e-05
+      P_a_gut_0: 9107.51
+      P_v_gut_0: 1972.43
+      P_a_spl_0: 9075.78
+      P_v_spl_0: 1969.67
+      V_s_0: 2.93476e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 656.484
-      P_t_2_0: 656.484
-      P_t_3_0: 656.484
-      P_rec_0: 1808.92
-      P_d_1_0: 875.887
-      P_d_2_0: 875.887
-      P_d_3_0: 875.887
+      P_t_1_0: 735.432
+      P_t_2_0: 735.432
+      P_t_3_0: 735.432
+      P_rec_0: 1750.5
+      P_d_1_0: 692.744
+      P_d_2_0: 692.744
+      P_d_3_0: 692.744
       M: 0.45
       M_1: 0.27
       M_2: 0.135

@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.42482e-05
-      V_lv_0: 0.000108615
-      V_ra_0: 1.65941e-05
-      V_rv_0: 9.63813e-05
-      P_pa_0: 1356.53
-      P_pu_0: 1055.33
-      P_baro_0: 11541.2
+      V_la_0: 3.46663e-05
+      V_lv_0: 0.000109872
+      V_ra_0: 1.68783e-05
+      V_rv_0: 9.73795e-05
+      P_pa_0: 1372.75
+      P_pu_0: 1069.18
+      P_baro_0: 11581.2
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 8018.14
-      P_C_car_r_0: 8021.73
-      P_C_bra_l_0: 7827.88
-      P_C_bra_r_0: 7835.2
-      P_C_ren_l_0: 7987.47
-      P_C_ren_r_0: 8002.97
-      P_C_ili_l_0: 8016.52
-      P_C_ili_r_0: 8016.25
-      P_sv_0: 701.448
-      V_s_0: 4.38269e-05
+      P_C_car_l_0: 8062.35
+      P_C_car_r_0: 8065.91
+      P_C_bra_l_0: 7872.69
+      P_C_bra_r_0: 7880.16
+      P_C_ren_l_0: 8031.92
+      P_C_ren_r_0: 8046.14
+      P_C_ili_l_0: 8059.56
+      P_C_ili_r_0: 8059.24
+      P_sv_0: 708.452
+      V_s_0: 4.0105e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9126.7
-      P_v_gut_0: 2195.55
-      P_a_spl_0: 9090.04
-      P_v_spl_0: 2193.46
-      V_s_0: 3.98393e-05
+      P_a_gut_0: 9115.04
+      P_v_gut_0: 2132.37
+      P_a_spl_0: 9085.13
+      P_v_spl_0: 2129.52
+      V_s_0: 3.72389e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 669.53
-      P_t_2_0: 669.53
-      P_t_3_0: 669.53
-      P_rec_0: 1989.36
-      P_d_1_0: 889.859
-      P_d_2_0: 889.859
-      P_d_3_0: 889.859
+      P_t_1_0: 748.788
+      P_t_2_0: 748.788
+      P_t_3_0: 748.788
+      P_rec_0: 1920.4
+      P_d_1_0: 706.58
+      P_d_2_0: 706.58
+      P_d_3_0: 706.58
       M: 0.375
       M_1: 0.225
       M_2: 0.1125

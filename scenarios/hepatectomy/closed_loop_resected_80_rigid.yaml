@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.30721e-05
-      V_lv_0: 0.000105075
-      V_ra_0: 1.59017e-05
-      V_rv_0: 9.24676e-05
-      P_pa_0: 1306.7
-      P_pu_0: 1016
-      P_baro_0: 11415.2
+      V_la_0: 3.36085e-05
+      V_lv_0: 0.000106686
+      V_ra_0: 1.62246e-05
+      V_rv_0: 9.37486e-05
+      P_pa_0: 1327.47
+      P_pu_0: 1033.75
+      P_baro_0: 11472
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7990.72
-      P_C_car_r_0: 7994.31
-      P_C_bra_l_0: 7803.94
-      P_C_bra_r_0: 7811.26
-      P_C_ren_l_0: 7959.86
-      P_C_ren_r_0: 7975.36
-      P_C_ili_l_0: 7988.51
-      P_C_ili_r_0: 7988.24
-      P_sv_0: 670.988
-      V_s_0: 5.67863e-05
+      P_C_car_l_0: 8056.21
+      P_C_car_r_0: 8059.77
+      P_C_bra_l_0: 7868.97
+      P_C_bra_r_0: 7876.4
+      P_C_ren_l_0: 8026.44
+      P_C_ren_r_0: 8040.14
+      P_C_ili_l_0: 8052.77
+      P_C_ili_r_0: 8052.44
+      P_sv_0: 678.785
+      V_s_0: 5.12542e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9125.31
-      P_v_gut_0: 2425.32
-      P_a_spl_0: 9089.23
-      P_v_spl_0: 2423.26
-      V_s_0: 5.1873e-05
+      P_a_gut_0: 9115.57
+      P_v_gut_0: 2339.06
+      P_a_spl_0: 9087.94
+      P_v_spl_0: 2337.34
+      V_s_0: 4.75932e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 687.938
-      P_t_2_0: 687.938
-      P_t_3_0: 687.938
-      P_rec_0: 2233.65
-      P_d_1_0: 909.563
-      P_d_2_0: 909.563
-      P_d_3_0: 909.563
+      P_t_1_0: 765.685
+      P_t_2_0: 765.685
+      P_t_3_0: 765.685
+      P_rec_0: 2141.12
+      P_d_1_0: 724.767
+      P_d_2_0: 724.767
+      P_d_3_0: 724.767
       M: 0.3
       M_1: 0.18
       M_2: 0.09

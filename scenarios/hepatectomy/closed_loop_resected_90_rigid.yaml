@@ -71,13 +71,13 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 2.89364e-05
-      V_lv_0: 9.2653e-05
-      V_ra_0: 1.35167e-05
-      V_rv_0: 7.91914e-05
-      P_pa_0: 1133.42
-      P_pu_0: 877.834
-      P_baro_0: 10873.2
+      V_la_0: 2.97727e-05
+      V_lv_0: 9.51553e-05
+      V_ra_0: 1.39365e-05
+      V_rv_0: 8.10328e-05
+      P_pa_0: 1164.94
+      P_pu_0: 905.45
+      P_baro_0: 10998.6
       G_E: 0.000131
       G_R: 0.000239
       G_V: 1.05e-07
@@ -113,36 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7793.87
-      P_C_car_r_0: 7797.46
-      P_C_bra_l_0: 7622.66
-      P_C_bra_r_0: 7629.98
-      P_C_ren_l_0: 7761.55
-      P_C_ren_r_0: 7777.05
-      P_C_ili_l_0: 7788.99
-      P_C_ili_r_0: 7788.72
-      P_sv_0: 562.973
-      V_s_0: 0.000108169
+      P_C_car_l_0: 7965.15
+      P_C_car_r_0: 7968.61
+      P_C_bra_l_0: 7789.06
+      P_C_bra_r_0: 7796.15
+      P_C_ren_l_0: 7938.56
+      P_C_ren_r_0: 7950.17
+      P_C_ili_l_0: 7959.81
+      P_C_ili_r_0: 7959.46
+      P_sv_0: 567.856
+      V_s_0: 9.71982e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 9008.12
-      P_v_gut_0: 3283.19
-      P_a_spl_0: 8974.02
-      P_v_spl_0: 3281.23
-      V_s_0: 9.95855e-05
+      P_a_gut_0: 9032.91
+      P_v_gut_0: 3139.96
+      P_a_spl_0: 9011.66
+      P_v_spl_0: 3138.93
+      V_s_0: 9.02555e-05
     inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 761.526
-      P_t_2_0: 761.526
-      P_t_3_0: 761.526
-      P_rec_0: 3141.07
-      P_d_1_0: 988.086
-      P_d_2_0: 988.086
-      P_d_3_0: 988.086
+      P_t_1_0: 825.555
+      P_t_2_0: 825.555
+      P_t_3_0: 825.555
+      P_rec_0: 2987.29
+      P_d_1_0: 798.193
+      P_d_2_0: 798.193
+      P_d_3_0: 798.193
       M: 0.15
       M_1: 0.09
       M_2: 0.045

@@ -179,8 +179,9 @@ def test_the_rigid_liver_is_a_named_mode(percent):
 @pytest.mark.parametrize("percent", (75, 90))
 def test_a_rigid_liver_file_holds_the_intact_blood_and_runs(percent):
     """A rigid-liver resection holds the intact loop's blood less the removed tissue's, like
-    the default file, and runs: over its first cycle (from the 0-D loop's start) the portal
-    pressure sits above the recruiting liver's, past 20 mmHg at 90 % (the 0-D loop: 25 mmHg)."""
+    the default file, and runs: over its first cycle (from its start near its periodic
+    state) the portal pressure sits above the recruiting liver's, past 20 mmHg at 90 % (the
+    0-D loop: 23.7 mmHg)."""
     import numpy as np
     import yaml
 
@@ -198,4 +199,4 @@ def test_a_rigid_liver_file_holds_the_intact_blood_and_runs(percent):
     assert components["liver"]["parameters"]["alpha_rec"] == 0
     p_pv = float(np.mean(res.components.values("liver.P_pv"))) / MMHG
     print(f"{percent} % rigid: portal pressure {p_pv:.2f} mmHg over the first cycle")
-    assert p_pv > {75: 13.0, 90: 20.0}[percent], p_pv   # recruiting: 10.2, 15.7 mmHg
+    assert p_pv > {75: 13.0, 90: 20.0}[percent], p_pv   # recruiting: 10.3, 15.2 mmHg

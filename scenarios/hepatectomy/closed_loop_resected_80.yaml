@@ -71,16 +71,18 @@ components:
   heart:
     fmu: Cosim.Organs.Heart
     parameters:
-      V_la_0: 3.62579e-05
-      V_lv_0: 0.000114661
-      V_ra_0: 1.78091e-05
-      V_rv_0: 0.000103162
-      P_pa_0: 1443.16
-      P_pu_0: 1122.74
-      P_baro_0: 11679.5
-      G_E: 0.000135
-      G_R: 0.000105
+      V_la_0: 3.66271e-05
+      V_lv_0: 0.000115792
+      V_ra_0: 1.8081e-05
+      V_rv_0: 0.000104004
+      P_pa_0: 1455.82
+      P_pu_0: 1134.73
+      P_baro_0: 11796.2
+      G_E: 0.000131
+      G_R: 0.000239
       G_V: 1.05e-07
+      G_R_spl: 0.000325
+      G_V_spl: 9.75e-08
       S_baro: 2399.8
       tau_baro: 3
       P_set: 12015
@@ -111,31 +113,36 @@ components:
       R_p_ili_l: 1.59131e+08
       R_d_ili_l: 6.36524e+08
       C_ili_l: 3.55946e-10
-      P_C_car_l_0: 7908.73
-      P_C_car_r_0: 7912.31
-      P_C_bra_l_0: 7712.23
-      P_C_bra_r_0: 7719.55
-      P_C_ren_l_0: 7878.05
-      P_C_ren_r_0: 7893.64
-      P_C_ili_l_0: 7908.31
-      P_C_ili_r_0: 7908.04
-      P_sv_0: 770.273
-      V_s_0: 3.00741e-05
+      P_C_car_l_0: 8078.12
+      P_C_car_r_0: 8081.74
+      P_C_bra_l_0: 7882.13
+      P_C_bra_r_0: 7889.64
+      P_C_ren_l_0: 8045.96
+      P_C_ren_r_0: 8061.42
+      P_C_ili_l_0: 8076.42
+      P_C_ili_r_0: 8076.12
+      P_sv_0: 764.206
+      V_s_0: 1.72745e-05
     inputs: {dR_baro: {from: heart.dR_baro}, dV_baro: {from: heart.dV_baro}}   # the baroreflex
   splanchnic:
     fmu: Cosim.Organs.Splanchnic
     parameters:
-      P_a_gut_0: 8927.62
-      P_v_gut_0: 1725.26
-      P_a_spl_0: 8889.84
-      P_v_spl_0: 1729.93
+      P_a_gut_0: 9116.01
+      P_v_gut_0: 1728.83
+      P_a_spl_0: 9081.52
+      P_v_spl_0: 1726.32
+      V_s_0: 1.60392e-05
+    inputs: {dR_baro: {from: heart.dR_baro_spl}, dV_baro: {from: heart.dV_baro_spl}}   # the baroreflex's splanchnic half
   liver:
     fmu: Cosim.Organs.LiverPortalFlow
     parameters:
-      P_t_1_0: 818.147
-      P_t_2_0: 818.147
-      P_t_3_0: 818.147
-      P_rec_0: 1484.71
+      P_t_1_0: 890.765
+      P_t_2_0: 890.765
+      P_t_3_0: 890.765
+      P_rec_0: 1489.9
+      P_d_1_0: 1162.61
+      P_d_2_0: 1162.61
+      P_d_3_0: 1162.61
       M: 0.3
       M_1: 0.18
       M_2: 0.09
@@ -143,8 +150,9 @@ components:
       R_ha: 9.152e+09
       R_pv: 1.17333e+08
       R_l: 2.2e+07
-      alpha_rec: 0.0015
-      k_sat: 0.5
+      law_rec: 2
+      alpha_rec: 0.006
+      c_max: 3
       beta_rec: 0.5
       tau_rec: 1
       P_t_ref: 829.3

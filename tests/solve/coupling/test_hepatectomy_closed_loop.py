@@ -1,11 +1,12 @@
 """Partial hepatectomy in the closed loop (scenarios/hepatectomy/closed_loop_resected_*.yaml):
 the gut still delivers the portal flow, so the portal pressure and the flow per gram of
 remnant rise, as measured (data/hepatectomy/measurements.csv; the directions and magnitudes of
-the liver issue). The remnant's sinusoids are recruited as its portal pressure rises, up to a
-ceiling (Cosim.Organs.LiverPortalFlow, the loop's default), so at 75-80 % the portal pressure
-rises by +30 to +50 % (measured in pigs: +20 to +40 %), and past the ceiling it climbs: it
-doubles at 90 % (measured +104 +/- 58 %). The baroreflex of Cosim.Organs.Heart holds the
-aortic pressure.
+the liver issue). The remnant's sinusoids are recruited as its distending pressure rises
+above the intact one, up to a ceiling (Cosim.Organs.LiverPortalFlow's one-sided law, the
+loop's default), so at 75-80 % the portal pressure rises by +30 to +50 % (measured in pigs:
++20 to +40 %), and past the ceiling it climbs: it doubles at 90 % (measured +104 +/- 58 %).
+The baroreflex of Cosim.Organs.Heart, with its splanchnic half on Cosim.Organs.Splanchnic,
+holds the aortic pressure.
 
 One ``cosim compare`` of the intact loop and the 80 % and 90 % resections, each to its periodic
 state (the resections start near it: scenarios/closed_loop/write_closed_loop.py); the 30-75 %
@@ -68,7 +69,7 @@ def _mean(means, percent, quantity):
 def test_every_run_reached_its_periodic_state(compared):
     """The intact loop and the 80 % and 90 % resections reach the tolerance (1e-3 of each
     point's pulse pressure from cycle to cycle) within their 60 cycles (docs/hepatectomy.md:
-    15, 13 and 26 cycles)."""
+    24, 14 and 23 cycles)."""
     _, stops, _ = compared
     assert len(stops) == 3
     for scenario, stop in stops.items():
@@ -166,10 +167,11 @@ def test_the_rigid_liver_is_a_named_mode(percent):
     default = yaml.safe_load((folder / f"closed_loop_resected_{percent}.yaml").read_text())
     liver_r = rigid["components"]["liver"]["parameters"]
     liver_d = default["components"]["liver"]["parameters"]
-    assert liver_r["alpha_rec"] == 0 and liver_d["alpha_rec"] > 0 and liver_d["k_sat"] > 0
+    assert liver_r["alpha_rec"] == 0 and liver_d["alpha_rec"] > 0 and liver_d["c_max"] > 1
+    assert liver_d["law_rec"] == 2                   # the one-sided law
     for key in ("M", "M_1", "R_ha", "R_pv", "R_l"):
         assert liver_r[key] == liver_d[key], key
-    for c in ("heart", "beds"):          # the baroreflex in both
+    for c in ("heart", "beds", "splanchnic"):          # the baroreflex in both
         assert rigid["components"][c].get("inputs") == default["components"][c].get("inputs")
     assert rigid["components"]["heart"]["parameters"]["G_R"] > 0
 
@@ -177,8 +179,9 @@ def test_the_rigid_liver_is_a_named_mode(percent):
 @pytest.mark.parametrize("percent", (75, 90))
 def test_a_rigid_liver_file_holds_the_intact_blood_and_runs(percent):
     """A rigid-liver resection holds the intact loop's blood less the removed tissue's, like
-    the default file, and runs: over its first cycle (from the 0-D loop's start) the portal
-    pressure sits above the recruiting liver's, past 20 mmHg at 90 % (the 0-D loop: 25 mmHg)."""
+    the default file, and runs: over its first cycle (from its start near its periodic
+    state) the portal pressure sits above the recruiting liver's, past 20 mmHg at 90 % (the
+    0-D loop: 23.7 mmHg)."""
     import numpy as np
     import yaml
 
@@ -196,4 +199,4 @@ def test_a_rigid_liver_file_holds_the_intact_blood_and_runs(percent):
     assert components["liver"]["parameters"]["alpha_rec"] == 0
     p_pv = float(np.mean(res.components.values("liver.P_pv"))) / MMHG
     print(f"{percent} % rigid: portal pressure {p_pv:.2f} mmHg over the first cycle")
-    assert p_pv > {75: 13.0, 90: 20.0}[percent], p_pv   # recruiting: 10.2, 15.7 mmHg
+    assert p_pv > {75: 13.0, 90: 20.0}[percent], p_pv   # recruiting: 10.3, 15.2 mmHg

@@ -8,8 +8,8 @@ and squaring (``balance``), which changes the number of squarings and so the las
 Heart's ``||h A||_1`` of 1e4-1e6 (volumes beside pressures) took 16-21 squarings, which cost 1e-10
 of ``Phi``; balanced it takes none (``test_fmu_propagator_accuracy.py`` checks the step against
 an independent reference). Measured against e733ccc: the Heart within 2.8e-10 of each
-quantity's largest value over the run, SystemicBeds 2.6e-12, every other FMU bit for bit (one
-state, or already balanced). ``TOL`` bounds it.
+quantity's largest value over the run, Splanchnic 2.5e-11, SystemicBeds 2.6e-12, every other
+FMU bit for bit (one state, or already balanced). ``TOL`` bounds it.
 
 The reference ``data/propagator_e733ccc.npz`` was recorded by ``_run`` below with the FMUs of
 e733ccc (``python tests/lumped/test_fmu_propagator_bits.py --record``): every shipped FMU, FMI

@@ -177,7 +177,7 @@ def run_scenario(path: str | Path, out: str | Path, *, threads: int | str | None
             folder.discard_temporaries()
             raise
         return _finish(result, scen, folder, stream, extra, interrupts, plots, wall0,
-                       t_prepared, written)
+                       t_prepared, written, tell)
     finally:
         with interrupts.deferred(raise_pending=False):
             if solvers:         # the FMUs freed at once, their files removed in parallel
@@ -193,9 +193,10 @@ def _silent(line: str):
 
 def _finish(result, scen, folder, stream, extra: dict, interrupts: Interrupts, plots: bool,
             wall0: float, t_prepared: float,
-            written: Callable[[RunOutcome], None] | None = None) -> RunOutcome:
+            written: Callable[[RunOutcome], None] | None = None,
+            tell: Say = _silent) -> RunOutcome:
     """Write the files of a run that ended (complete or interrupted) and say how it ended
-    (``written``: as :func:`run_scenario`'s)."""
+    (``written``, ``tell``: as :func:`run_scenario`'s)."""
     phases = {"prepare": t_prepared - wall0, **result.extra.get("phases_wall_s", {}),
               "run": result.wall_time}
     extra["phases_wall_s"] = phases
@@ -225,6 +226,7 @@ def _finish(result, scen, folder, stream, extra: dict, interrupts: Interrupts, p
     try:
         outcome.files = _written(_write_results, result, folder, interrupts=interrupts,
                                  plots=draw, stream=stream, data_written=data_written,
+                                 plot_failed=lambda note: tell(f"cosim: warning: {note}"),
                                  extra_summary={**extra, "exit_code": code})
     except Interrupted as err:      # while writing or drawing: the data files are kept
         outcome.status, outcome.exit_code = "interrupted", err.exit_code
@@ -244,9 +246,12 @@ def _read_summary(folder) -> dict:
 
 
 def _write_results(result, folder, *, interrupts: Interrupts | None = None, plots: bool,
-                   data_written: Callable[[list[Path]], None] | None = None, **kw):
+                   data_written: Callable[[list[Path]], None] | None = None,
+                   plot_failed: Callable[[str], None] | None = None, **kw):
     """The data files and summary.json (a signal meanwhile waits), ``data_written(files)``,
-    then waveforms.png, which a signal stops at once. A signal after the run ended (while
+    then waveforms.png, which a signal stops at once. A plot that fails (a full disk, a
+    drawing error) fails neither the run nor its files: summary.json gets ``plot_error`` and
+    ``plot_failed(note)`` is called. A signal after the run ended (while
     writing or drawing) is honoured too: summary.json then says ``interrupted`` and
     :class:`Interrupted` is raised (its ``during`` says what was being done); the data files
     stay."""
@@ -265,7 +270,16 @@ def _write_results(result, folder, *, interrupts: Interrupts | None = None, plot
             data_written(written)
         if plots and result.series.n > 1:
             what = "drawing waveforms.png"
-            written += write_plot(result, folder)
+            try:
+                written += write_plot(result, folder)
+            except Interrupted:
+                raise
+            except Exception as err:     # the data and summary stand: the run is not failed
+                note = f"waveforms.png not drawn: {type(err).__name__}: {err}"
+                with interrupts.deferred(raise_pending=False):
+                    amend_summary(folder, {"plot_error": note})
+                if plot_failed is not None:
+                    plot_failed(note)
         with interrupts.deferred(raise_pending=False):
             if interrupts.signum is not None:   # arrived as the last file was committed
                 raise Interrupted(interrupts.signum)

@@ -94,7 +94,9 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
   again). Every ``ACCEPT_RECHECK`` kept steps the component iterates in full from ``x_1``
   without the predictor (the inputs then move by a whole stage difference, so that the secant
   update keeps ``J`` up to date and the affine test and ``rho`` are measured on a real move);
-  ``rho`` is unknown (inf: no acceptance) at the start and after a change of ``dt``. The
+  ``rho`` is unknown (inf: no acceptance) at the start and after a change of ``dt``.
+  (Known defect, ``docs/solver.md``: an accepted step updates no ``J``, so ``rho`` goes stale
+  over accepted steps and the accepted answer can be off by more than ``RTOL``.) The
   steps that do not start from ``x_1`` make no affine test (``JI_NONLIN`` and ``JI_SETTLED``
   change only on the full steps), so a linear component never takes this path and stays on
   the exact shortcut above.

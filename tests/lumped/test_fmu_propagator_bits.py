@@ -9,7 +9,8 @@ Heart's ``||h A||_1`` of 1e4-1e6 (volumes beside pressures) took 16-21 squarings
 of ``Phi``; balanced it takes none (``test_fmu_propagator_accuracy.py`` checks the step against
 an independent reference). Measured against e733ccc: the Heart within 2.8e-10 of each
 quantity's largest value over the run, Splanchnic 2.5e-11, SystemicBeds 2.6e-12, every other
-FMU bit for bit (one state, or already balanced). ``TOL`` bounds it.
+FMU bit for bit (one state, or already balanced). ``TOL`` bounds the three
+(``BALANCED``); the others are compared on their bits.
 
 The reference ``data/propagator_e733ccc.npz`` was recorded by ``_run`` below with the FMUs of
 e733ccc (``python tests/lumped/test_fmu_propagator_bits.py --record``): every shipped FMU, FMI
@@ -38,7 +39,10 @@ from cosim.fmi.instance import FMUInstance
 
 REFERENCE = Path(__file__).parent / "data" / "propagator_e733ccc.npz"
 FMUS = Path(__file__).resolve().parents[2] / "fmus"
-TOL = 1e-9    # of each quantity's largest magnitude over the run
+TOL = 1e-9    # of each quantity's largest magnitude over the run, for the models below
+BALANCED = ("Cosim_Organs_Heart.fmu", "Cosim_Organs_Splanchnic.fmu",
+            "Cosim_Organs_SystemicBeds.fmu")   # the balancing changed their last bits;
+                                               # every other FMU must stay bit for bit
 STEPS = [1e-3] * 300 + [1e-4] * 250 + [1e-2] * 50
 CASES = [(v, p.name) for v in ("fmi2", "fmi3") for p in sorted((FMUS / v).glob("*.fmu"))]
 
@@ -90,10 +94,12 @@ def test_propagator_matches_the_old_runtime(version, name):
     want = ref[f"{key}:rows"]
     assert rows.shape == want.shape
     scale = np.max(np.abs(want), axis=0)
-    off = np.abs(rows - want) > TOL * scale
+    tol = TOL if name in BALANCED else 0.0
+    off = (np.abs(rows - want) > tol * scale) if tol else (rows.view(np.int64)
+                                                           != want.view(np.int64))
     diff = np.argwhere(off | (np.isnan(rows) != np.isnan(want)))
-    assert diff.size == 0, (f"{key}: {len(diff)} values differ by more than {TOL:g} of their "
-                            f"scale, first at step {diff[0][0]}: {rows[tuple(diff[0])]!r} != "
+    assert diff.size == 0, (f"{key}: {len(diff)} values differ by more than {tol:g} of their "
+                            f"scale (0: in their bits), first at step {diff[0][0]}: {rows[tuple(diff[0])]!r} != "
                             f"{want[tuple(diff[0])]!r}")
 
 

@@ -1023,10 +1023,13 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
   }
   if (!all_finite(r, 2 * nn)) return -1;
   {
-    double up[CM_NX + 1], down[CM_NX + 1];  /* 2^ex[i], 2^-ex[i]: exact products */
+    /* 2^ex[i], 2^-ex[j] (|ex| <= 256): their product 2^(ex[i] - ex[j]) is exact, and so is
+     * one product with it (unless the result leaves the normal range: checked below) */
+    double up[CM_NX + 1], down[CM_NX + 1];
     for (i = 0; i < n; i++) { up[i] = ldexp(1.0, ex[i]); down[i] = ldexp(1.0, -ex[i]); }
     for (j = 0; j < n; j++) /* D (h phi1(B)) D^-1 */
-      for (i = 0; i < n; i++) phi[i + j * n] = r[nn + i + j * n] * up[i] * down[j];
+      for (i = 0; i < n; i++) phi[i + j * n] = r[nn + i + j * n] * (up[i] * down[j]);
   }
+  if (!all_finite(phi, nn)) return -1;
   return 0;
 }

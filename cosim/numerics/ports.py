@@ -48,6 +48,10 @@ held constant (FMI co-simulation), and the exchange mirrors the native RCR of
   entries that are not there; a row none of whose measured terms moved takes Broyden's update
   in the scaled inputs, ``J_ij += r_i w_j / (w . dx)``, ``w_j = dx_j / scale_j^2``. A row
   predicted to round-off (``|r_i| <= AFFINE_ROUND (|y_k,i| + |y_{k-1},i|)``) is not changed.
+  A multi-port update that would flip the sign of a diagonal term of ``J`` or move it
+  beyond ``DIAG_DRIFT`` (10) times its measured size is not made: ``J`` is measured again at
+  the next trial (secant updates over many small moves once drove the liver's
+  ``dP_pv/dQ_pv`` negative, and its end condition had no solution).
   With ``n = 1`` the update is the secant slope. No update when the inputs moved by less than
   ``SECANT_MIN`` of their scale (the difference would be round-off).
 
@@ -221,6 +225,9 @@ AFFINE_STEPS = 4    # ... on this many consecutive steps marks the response as a
 AFFINE_RECHECK = 32  # an affine response is verified again (a second trial) every 32 steps
 AFFINE_ROUND = 1e-13  # round-off allowed in a predicted output, relative to the output (n > 1)
 FD_REL = 1e-3       # finite-difference step of J: FD_REL * max(|x_j|, scale_j)
+DIAG_DRIFT = 10.0   # a secant update that moves a diagonal term of J beyond this factor of its
+                    # measured size, or flips its sign, measures J again instead (the liver's
+                    # dP_pv/dQ_pv once drifted to -2.5e7 Pa s/m^3: no end state, Newton failed)
 REMEASURE_AFTER = 8  # trials in one step after which J is measured again (n > 1): the
                      # secant update is not catching up (the heart takes 6 at most)
 JOINT_RTOL = 1e-12  # joint end solve: |E(a(x)) - x| <= JOINT_RTOL * max(|x|, scale)
@@ -512,6 +519,9 @@ def update_jacobian(ports, c, J, W, info, test):
     # J_ij += r_i W_ij sign(dx_j) / sum_k W_ik |dx_k|, W = |J| at the last measurement
     # only inputs that moved beyond round-off (SECANT_MIN) carry the update: a row whose one
     # measured term moved by round-off would otherwise divide its error by that round-off
+    before = ports.jac_work[:n * n]     # J before this update (DIAG_DRIFT below)
+    for k in range(n * n):
+        before[k] = J[k]
     predicted = True
     tested = False
     for i in range(n):
@@ -552,6 +562,17 @@ def update_jacobian(ports, c, J, W, info, test):
             num = ports.end_num[ports.comp_end[p0 + j]]
             dxj = num[NUM_X_TRIAL] - num[NUM_X_PREV]
             J[i * n + j] += r * dxj / (num[NUM_SCALE] * num[NUM_SCALE] * denom)
+    for i in range(n):
+        # a diagonal term that changed sign, or moved beyond DIAG_DRIFT of its measured size,
+        # is not a secant's correction any more: J as it was, measured again at the next trial
+        w_ii, d = W[i * n + i], J[i * n + i]
+        if w_ii > 0.0 and (d * before[i * n + i] <= 0.0 or abs(d) > DIAG_DRIFT * w_ii
+                           or DIAG_DRIFT * abs(d) < w_ii):
+            for k in range(n * n):
+                J[k] = before[k]
+            info[JI_VALID] = 0
+            info[JI_SETTLED] = 0
+            return
     if test:
         if predicted:
             if tested:          # a step decided by the round-off floor alone does not count

@@ -227,6 +227,7 @@ class PythonMaster:
                 info[P.JI_NONLIN] = 0 if same else 1
             J[0, 0] = slope
             return
+        before = J.copy()
         r = dy - J @ dx
         noise = P.AFFINE_ROUND * (np.abs(y) + np.abs(y_prev))
         size = P.AFFINE_RTOL * (np.abs(J) @ np.abs(dx))
@@ -241,6 +242,14 @@ class PythonMaster:
         other = learn & (weight == 0.0)             # else Broyden in the scaled inputs
         w = dx / scale**2
         J[other] += np.outer(r[other], w) / (w @ dx)
+        d, w_d = np.diag(J), np.diag(W)
+        drift = (w_d > 0.0) & ((d * np.diag(before) <= 0.0) | (np.abs(d) > P.DIAG_DRIFT * w_d)
+                               | (P.DIAG_DRIFT * np.abs(d) < w_d))
+        if np.any(drift):           # J as it was, measured again at the next trial
+            J[:] = before
+            info[P.JI_VALID] = 0
+            info[P.JI_SETTLED] = 0
+            return
         if test:
             if predicted:
                 if tested:

@@ -151,31 +151,32 @@ def fmi_get(version, fn, inst, vr, scratch):
     return st, scratch[0]
 
 
-@njit(cache=True)
-def fmi_set_many(version, fn, inst, vrs, values, lo, n):
-    """Set ``n`` real inputs in one call: value references ``vrs[lo:lo+n]`` (uint32 array) to
-    ``values[lo:lo+n]`` (float64 array); FMI passes arrays (``fmi2SetReal(c, vr, nvr,
-    value)``), so a component's inputs cost one call, not one each. Returns the status."""
+@njit(cache=True, inline="always")
+def _real_array_call(version, f, inst, vrs, values, lo, n):
+    """``fmi2SetReal``/``fmi2GetReal`` (``f``; FMI 3.0: ``fmi3Set/GetFloat64``) on the value
+    references ``vrs[lo:lo+n]`` (uint32) and the values ``values[lo:lo+n]`` (float64)."""
     if n == 0:
         return 0
     vr = vrs.ctypes.data + 4 * lo
     val = values.ctypes.data + 8 * lo
     if version == FMI2:
-        return _c_p_p_n_p(fn[FN_SET], inst, vr, n, val)
-    return _c_p_p_n_p_n(fn[FN_SET], inst, vr, n, val, n)
+        return _c_p_p_n_p(f, inst, vr, n, val)
+    return _c_p_p_n_p_n(f, inst, vr, n, val, n)
+
+
+@njit(cache=True)
+def fmi_set_many(version, fn, inst, vrs, values, lo, n):
+    """Set ``n`` real inputs in one call: value references ``vrs[lo:lo+n]`` (uint32 array) to
+    ``values[lo:lo+n]`` (float64 array); FMI passes arrays (``fmi2SetReal(c, vr, nvr,
+    value)``), so a component's inputs cost one call, not one each. Returns the status."""
+    return _real_array_call(version, fn[FN_SET], inst, vrs, values, lo, n)
 
 
 @njit(cache=True)
 def fmi_get_many(version, fn, inst, vrs, values, lo, n):
     """Read ``n`` real variables in one call: value references ``vrs[lo:lo+n]`` (uint32) into
     ``values[lo:lo+n]``. Returns the status."""
-    if n == 0:
-        return 0
-    vr = vrs.ctypes.data + 4 * lo
-    val = values.ctypes.data + 8 * lo
-    if version == FMI2:
-        return _c_p_p_n_p(fn[FN_GET], inst, vr, n, val)
-    return _c_p_p_n_p_n(fn[FN_GET], inst, vr, n, val, n)
+    return _real_array_call(version, fn[FN_GET], inst, vrs, values, lo, n)
 
 
 @njit(cache=True)

@@ -163,8 +163,51 @@ def _threads_arg(text: str):
 
 def entry():
     """The ``cosim`` command (console script): :func:`main`, and for ``cosim run`` an exit
-    without the interpreter's teardown once every file is written."""
+    without the interpreter's teardown once every file is written. The terminal may go away
+    mid-run (``cosim run ... 2>&1 | head``): what is printed after that is dropped, the run
+    and its files are not (:class:`_Terminal`; progress and messages go to stderr, and only
+    ``cosim benchmark`` writes its product, the figures, to stdout)."""
+    sys.stderr = _Terminal(sys.stderr)
     sys.exit(main(fast_exit=True))
+
+
+class _Terminal:
+    """A text stream (the terminal's stderr) whose reader may close it: once a write or a flush
+    meets a broken pipe, the stream's file descriptor is pointed at the null device, so that
+    this and every later line (and the interpreter's last flush) are dropped instead of
+    raising ``BrokenPipeError`` out of a progress report and killing a run whose results are
+    not yet written. Everything else is the wrapped stream's."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            self._reader_gone()
+            return len(text)
+
+    def flush(self):
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._reader_gone()
+
+    def _reader_gone(self):
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, self._stream.fileno())
+            os.close(null)
+        except (OSError, ValueError):      # no file descriptor (an in-memory stream)
+            pass
+        try:
+            self._stream.flush()            # the buffered rest, into the null device
+        except (BrokenPipeError, ValueError):
+            pass
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
 
 
 def _exit_at_once(code: int):

@@ -141,12 +141,11 @@ static int update(cm_instance* inst) {
       return CM_ERROR;
     }
   }
+  /* g and f in one call (cm_outode: their shared subexpressions once) */
   set_xup_args(inst);
   inst->res[0] = inst->v + CM_OFF_Y;
-  if (cm_out(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
-  set_xup_args(inst);
-  inst->res[0] = inst->v + CM_OFF_DX;
-  if (cm_ode(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+  inst->res[1] = inst->v + CM_OFF_DX;
+  if (cm_outode(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
   inst->n_rhs++;
   for (i = CM_OFF_X; i < CM_NV; i++) {
     if (!isfinite(inst->v[i])) {
@@ -330,6 +329,40 @@ int cm_exit_init(cm_instance* inst) {
 
 static int phi_pade(double h, const double* jfx, double* phi, double* w, int* piv);
 
+#if !CM_JFX_CONST
+/* What a step of a model with a state- or input-dependent df/dx needs at its start: f (into
+ * the derivatives' segment of v) and df/dx (jfx) at (x, u, p). If the values are up to date
+ * (not dirty), f is known and only df/dx is evaluated (cm_jfx); otherwise both come from one
+ * call (cm_odejfx), and the outputs are left to the update after the step (the instance stays
+ * dirty). A derivative that is not finite is an error naming it. */
+static int eval_step_start(cm_instance* inst) {
+  int i;
+  set_xup_args(inst);
+  inst->jxu_valid = 0;
+  if (!inst->dirty) {
+    inst->res[0] = inst->jfx;
+    if (cm_jfx(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+    return CM_OK;
+  }
+  inst->res[0] = inst->v + CM_OFF_DX;
+  inst->res[1] = inst->jfx;
+  if (cm_odejfx(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+  inst->n_rhs++;
+  for (i = CM_OFF_DX; i < CM_NV; i++) {
+    if (!isfinite(inst->v[i])) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "%s = %g is not finite at t = %.17g (an input or state out of range?)",
+              cm_names[i], inst->v[i], inst->time);
+      return CM_ERROR;
+    }
+  }
+  return CM_OK;
+fail:
+  cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the model equations failed");
+  return CM_ERROR;
+}
+#endif
+
 /* The step propagator Phi = h phi1(h A) for the step size h, from the cache if neither h nor
  * its key (the parameters, or df/dx: CM_STEP_KEY) changed since it was computed. Phi is the
  * top-right block of expm([[h A, h I], [0, 0]]) (phi_pade). */
@@ -337,8 +370,7 @@ static int propagator(cm_instance* inst, double h) {
 #if CM_JFX_CONST
   const double* key = inst->v + CM_OFF_P;
 #else
-  const double* key = inst->jfx;
-  if (eval_jac(inst) != CM_OK) return CM_ERROR;
+  const double* key = inst->jfx;  /* evaluated by eval_step_start */
 #endif
   if (inst->phi_valid && inst->phi_h == h &&
       memcmp(inst->phi_key, key, sizeof(double) * CM_STEP_KEY) == 0)
@@ -383,7 +415,11 @@ int cm_do_step(cm_instance* inst, double t, double h) {
   for (i = 0; i < CM_NX; i++) x_before[i] = inst->v[CM_OFF_X + i];
   if (CM_NX > 0 && h > 0) {
     /* f(x, u, p): up to date unless an input, the state or the time changed (dirty) */
+#if CM_JFX_CONST
     if (update(inst) != CM_OK) return CM_ERROR;
+#else
+    if (eval_step_start(inst) != CM_OK) return CM_ERROR;  /* and df/dx */
+#endif
     if (propagator(inst, h) != CM_OK) return CM_ERROR;
     for (i = 0; i < CM_NX; i++) {
       double s = 0.0;

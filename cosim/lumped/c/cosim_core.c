@@ -54,6 +54,25 @@ int cm_name_ok(const char* name) {
   return 0;
 }
 
+/* nom_up[i] = 2^e_i, the power of 2 nearest the state's nominal value (by its mantissa:
+ * m 2^e with m in [0.5, 1) is nearer 2^(e-1) if m < 1/sqrt(2)), |e_i| <= 256, and nom_down[i] =
+ * 2^-e_i; 1 for a nominal that is not a positive finite number. */
+static void nominal_scales(cm_instance* inst) {
+  int i;
+  for (i = 0; i < CM_NX; i++) {
+    double nom = cm_nominal_x[i];
+    int e = 0;
+    if (nom > 0.0 && isfinite(nom)) {
+      double m = frexp(nom, &e);
+      if (m < 0.70710678118654752) e--;
+      if (e > 256) e = 256;
+      if (e < -256) e = -256;
+    }
+    inst->nom_up[i] = ldexp(1.0, e);
+    inst->nom_down[i] = ldexp(1.0, -e);
+  }
+}
+
 void cm_init_instance(cm_instance* inst, const char* name, int fmi_major, int is_cosim,
                       int logging_on, cm_log_fn log, void* env) {
   inst->magic = CM_MAGIC;
@@ -65,6 +84,7 @@ void cm_init_instance(cm_instance* inst, const char* name, int fmi_major, int is
   inst->logging_on = logging_on;
   inst->log = log;
   inst->env = env;
+  nominal_scales(inst);
   cm_defaults(inst);
 }
 
@@ -98,6 +118,7 @@ void cm_defaults(cm_instance* inst) {
   inst->n_rhs = 0;
   inst->phi_valid = 0;
   inst->n_phi = 0;
+  inst->n_series = 0;
   inst->jxu_valid = 0;
 }
 
@@ -328,6 +349,8 @@ int cm_exit_init(cm_instance* inst) {
 }
 
 static int phi_pade(double h, const double* jfx, double* phi, double* w, int* piv);
+static int phi_series(double h, const double* jfx, const double* f, const double* up,
+                      const double* down, double* dx, double* w);
 
 #if !CM_JFX_CONST
 /* What a step of a model with a state- or input-dependent df/dx needs at its start: f (into
@@ -420,11 +443,27 @@ int cm_do_step(cm_instance* inst, double t, double h) {
 #else
     if (eval_step_start(inst) != CM_OK) return CM_ERROR;  /* and df/dx */
 #endif
-    if (propagator(inst, h) != CM_OK) return CM_ERROR;
-    for (i = 0; i < CM_NX; i++) {
-      double s = 0.0;
-      for (j = 0; j < CM_NX; j++) s += inst->phi[i + j * CM_NX] * inst->v[CM_OFF_DX + j];
-      dx[i] = s;
+#if CM_JFX_CONST
+    {
+#else
+    /* the vector Phi f by the series, unless h A is too large for it (phi_series) */
+    int rc = phi_series(h, inst->jfx, inst->v + CM_OFF_DX, inst->nom_up, inst->nom_down, dx,
+                        inst->work);
+    if (rc < 0) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "doStep: matrix exponential failed at t = %g (step size %g)", inst->time, h);
+      return CM_ERROR;
+    }
+    if (rc == 0) {
+      inst->n_series++;
+    } else {
+#endif
+      if (propagator(inst, h) != CM_OK) return CM_ERROR;
+      for (i = 0; i < CM_NX; i++) {
+        double s = 0.0;
+        for (j = 0; j < CM_NX; j++) s += inst->phi[i + j * CM_NX] * inst->v[CM_OFF_DX + j];
+        dx[i] = s;
+      }
     }
     for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += dx[i];
   }
@@ -1068,4 +1107,110 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
   }
   if (!all_finite(phi, nn)) return -1;
   return 0;
+}
+
+/* ---- the propagator as a vector: the Taylor series of phi1 ----
+ * dx = h phi1(h A) f for one vector f, without the matrix: with a diagonal D of powers of 2,
+ * B = D^-1 h A D and g = D^-1 f (both exact),
+ *     dx = h D phi1(B) g,   phi1(B) g = sum_{k >= 0} t_k,   t_0 = g,  t_k = B t_(k-1) / (k + 1),
+ * one n x n mat-vec per term. Norms are the 1-norm of vectors and the induced matrix norm,
+ * nu = ||B||_1 (max column sum). Since ||t_(k+j)|| <= ||t_k|| nu^j (k+1)! / (k+1+j)!, the terms
+ * left out after t_K sum to at most
+ *     T_K = ||t_K|| (nu / (K+2)) / (1 - nu / (K+3))     (nu < K + 3),
+ * and the series stops at the first K with T_K <= 2^-53 max_i |S_i| (S: the partial sum):
+ * the truncation is below the unit round-off of the largest entry of D^-1 dx / h. The
+ * rounding of the sum is that of K mat-vecs with ||B|| <= nu and terms that decrease at least
+ * geometrically (by nu / 2 <= 1/4): a few units of round-off times sum_k ||t_k|| <= e^nu ||g||,
+ * and ||g|| <= ||phi1(B)^-1|| ||phi1(B) g||, ||phi1(B)^-1|| <= 1 / (1 - (e^nu - 1 - nu) / nu)
+ * <= 1.43 for nu <= 1/2: the sum does not cancel.
+ * D: the states' nominal scales (up, down: 2^e_i, 2^-e_i); if nu > CM_SERIES_NU with them,
+ * D is that times the balancing of B by powers of 2 (balance, from D = I each time, so that
+ * the result depends on (h, A, f) alone). If nu still exceeds CM_SERIES_NU, or the series has
+ * not stopped after CM_SERIES_KMAX terms, the result is 1 and the caller takes the matrix Phi
+ * (scaling and squaring, phi_pade); -1 if h A or f is not finite, 0 with dx set otherwise.
+ * Multiplying by a power of 2 changes no bit of a product or sum (away from underflow), so
+ * the terms are those of the series in the units of D, whatever D is: D only sets nu, the
+ * stopping point, and the choice of the matrix. Cost: about (K + 3) n^2 multiply-adds, K = 6
+ * to 14 for nu = 1e-3 to 1/2; the matrix costs about 14 n^3 (phi_pade). w: n^2 doubles. */
+#ifndef CM_SERIES_NU
+#define CM_SERIES_NU 0.5
+#endif
+#ifndef CM_SERIES_KMAX
+#define CM_SERIES_KMAX 30
+#endif
+
+/* ||x||_1 of an n x n matrix (column-major), or a value that is not finite if an entry is not */
+static double norm1(const double* x) {
+  int i, j;
+  double norm = 0.0, total = 0.0;
+  for (j = 0; j < CM_NX; j++) {
+    double col = 0.0;
+    CM_UNROLL
+    for (i = 0; i < CM_NX; i++) col += fabs(x[i + j * CM_NX]);
+    total += col;
+    if (col > norm) norm = col;
+  }
+  return isfinite(total) ? norm : total;
+}
+
+static int phi_series(double h, const double* jfx, const double* f, const double* up,
+                      const double* down, double* dx, double* w) {
+  const int n = CM_NX;
+  double b_up[CM_NX + 1], b_down[CM_NX + 1];
+  double g[CM_NX + 1], t[CM_NX + 1], s[CM_NX + 1];
+  double* b = w;
+  double nu, smax;
+  int i, j, k;
+  for (i = 0; i < n; i++) {
+    if (!isfinite(f[i])) return -1;
+    b_up[i] = up[i];
+    b_down[i] = down[i];
+  }
+  for (j = 0; j < n; j++)  /* B = D^-1 (h A) D */
+    for (i = 0; i < n; i++) b[i + j * n] = (h * jfx[i + j * n]) * (down[i] * up[j]);
+  nu = norm1(b);
+  if (!isfinite(nu)) return -1;
+  if (nu > CM_SERIES_NU) {
+    int ex[CM_NX + 1];
+    balance(b, ex);
+    for (i = 0; i < n; i++) {
+      b_up[i] = ldexp(up[i], ex[i]);
+      b_down[i] = ldexp(down[i], -ex[i]);
+    }
+    nu = norm1(b);
+    if (!(nu <= CM_SERIES_NU)) return 1;
+  }
+  smax = 0.0;
+  for (i = 0; i < n; i++) {
+    g[i] = f[i] * b_down[i];
+    t[i] = s[i] = g[i];
+    if (fabs(s[i]) > smax) smax = fabs(s[i]);
+  }
+  for (k = 1; k <= CM_SERIES_KMAX; k++) {
+    double acc[CM_NX + 1], tn = 0.0;
+    const double c = 1.0 / (double)(k + 1);
+    CM_UNROLL
+    for (i = 0; i < n; i++) acc[i] = 0.0;
+    for (j = 0; j < n; j++) { /* B t, column by column (contiguous) */
+      const double tj = t[j];
+      const double* bj = b + j * n;
+      CM_UNROLL
+      for (i = 0; i < n; i++) acc[i] += bj[i] * tj;
+    }
+    smax = 0.0;
+    for (i = 0; i < n; i++) {
+      t[i] = acc[i] * c;
+      s[i] += t[i];
+      tn += fabs(t[i]);
+      if (fabs(s[i]) > smax) smax = fabs(s[i]);
+    }
+    /* T_k <= 2^-53 max|S_i| (nu <= 1/2 < k + 3) */
+    if (tn * (nu / (double)(k + 2)) <= 0x1p-53 * smax * (1.0 - nu / (double)(k + 3))) {
+      for (i = 0; i < n; i++) dx[i] = (h * s[i]) * b_up[i];
+      for (i = 0; i < n; i++)
+        if (!isfinite(dx[i])) return -1;
+      return 0;
+    }
+  }
+  return 1;
 }

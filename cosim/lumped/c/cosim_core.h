@@ -13,16 +13,19 @@
  *
  * Integrator (cm_do_step): exponential Rosenbrock-Euler, with the inputs held constant
  * over the communication step:  x(t+h) = x + Phi f(x, u, p),  Phi = h phi1(h A),
- * A = df/dx(x, u, p), phi1(z) = (e^z - 1)/z. Phi is the top-right block of the matrix
- * exponential expm([[h A, h I], [0, 0]]) (scaling and squaring, diagonal Pade approximant of
- * degree 6). For a linear time-invariant model (all cosim models) this is the exact solution
- * for inputs constant over the step, whatever the stiffness; for a nonlinear model it is
- * second order and L-stable.
- * Phi is cached: it is computed again only when the step size h or A changes. Whether A can
- * change is known when the FMU is generated: if df/dx depends on the parameters only
- * (CM_JFX_CONST, cm_model_data.h: every linear model) the cache is keyed by (h, p) and a step
- * costs one evaluation of f and g and a mat-vec; otherwise df/dx is evaluated on every step and
- * the cache is keyed by (h, df/dx). Keys are compared bit for bit. Likewise, if the Jacobian
+ * A = df/dx(x, u, p), phi1(z) = (e^z - 1)/z. For a linear time-invariant model this is the
+ * exact solution for inputs constant over the step, whatever the stiffness; for a nonlinear
+ * model it is second order and L-stable.
+ * Whether A can change is known when the FMU is generated. If df/dx depends on the parameters
+ * only (CM_JFX_CONST, cm_model_data.h: every linear model), the matrix Phi is computed (the
+ * top-right block of expm([[h A, h I], [0, 0]]): scaling and squaring, diagonal Pade
+ * approximant of degree 6) and cached, keyed by (h, p): a step costs one evaluation of f and g
+ * and a mat-vec. Otherwise f and df/dx are evaluated on every step and only the vector Phi f
+ * is formed, by the Taylor series of phi1 on the scaled matrix D^-1 h A D, stopped by a
+ * rigorous bound of its tail (phi_series, cosim_core.c); when that matrix's norm is too large
+ * for the series, Phi is computed as above, cached and keyed by (h, df/dx). Keys are compared
+ * bit for bit. The result of a step is a function of (h, df/dx, f) alone, never of the
+ * instance's history (a step redone from a saved state gives the same bits). Likewise, if the Jacobian
  * blocks with respect to x and u depend on the parameters only (CM_JXU_CONST), a directional
  * derivative with respect to states and inputs reuses them while p is unchanged.
  *
@@ -152,7 +155,11 @@ typedef struct cm_instance {
    * of the augmented matrix, of the Pade numerator and denominator, of the squarings) */
   double work[CM_NW * CM_NX * CM_NX + 1];
   int piv[CM_NX + 1];
+  /* the states' nominal scales as powers of 2 (2^e nearest cm_nominal_x[i]) and their
+   * inverses: the diagonal D of the series propagator's norm (phi_series, cosim_core.c) */
+  double nom_up[CM_NX + 1], nom_down[CM_NX + 1];
   unsigned long long n_phi;    /* propagator evaluations (cache misses) */
+  unsigned long long n_series; /* steps by the series h phi1(h A) f (phi_series) */
   unsigned long long n_steps;  /* counters */
   unsigned long long n_rhs;
 } cm_instance;

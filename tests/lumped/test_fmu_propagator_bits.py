@@ -7,10 +7,15 @@ same order (bit-identical on its own); (2) ``h A`` is balanced by powers of 2 be
 and squaring (``balance``), which changes the number of squarings and so the last bits: the
 Heart's ``||h A||_1`` of 1e4-1e6 (volumes beside pressures) took 16-21 squarings, which cost 1e-10
 of ``Phi``; balanced it takes none (``test_fmu_propagator_accuracy.py`` checks the step against
-an independent reference). Measured against e733ccc: the Heart within 2.8e-10 of each
-quantity's largest value over the run, Splanchnic 2.5e-11, SystemicBeds 2.6e-12, every other
-FMU bit for bit (one state, or already balanced). ``TOL`` bounds the three
-(``BALANCED``); the others are compared on their bits.
+an independent reference); (3) the models whose df/dx depends on the state or the inputs
+(Heart, Splanchnic, SystemicBeds, LiverPortalFlow) form the vector ``Phi f`` by a Taylor series
+instead of the matrix ``Phi`` (``phi_series``), which moves their last bits again: against the
+runtime before it, within 2.1e-15 (Heart), 2.6e-15 (Splanchnic), 6.3e-16 (SystemicBeds) and
+7.0e-16 (LiverPortalFlow) of each quantity's largest value over the run. Measured against
+e733ccc: the Heart within 2.84e-10 of each quantity's largest value over the run, Splanchnic
+2.45e-11, SystemicBeds 2.58e-12, LiverPortalFlow 7.0e-16, every other FMU bit for bit (one
+state, or already balanced, and a constant df/dx). ``TOL`` bounds the four (``BALANCED``); the
+others are compared on their bits.
 
 The reference ``data/propagator_e733ccc.npz`` was recorded by ``_run`` below with the FMUs of
 e733ccc (``python tests/lumped/test_fmu_propagator_bits.py --record``): every shipped FMU, FMI
@@ -41,8 +46,9 @@ REFERENCE = Path(__file__).parent / "data" / "propagator_e733ccc.npz"
 FMUS = Path(__file__).resolve().parents[2] / "fmus"
 TOL = 1e-9    # of each quantity's largest magnitude over the run, for the models below
 BALANCED = ("Cosim_Organs_Heart.fmu", "Cosim_Organs_Splanchnic.fmu",
-            "Cosim_Organs_SystemicBeds.fmu")   # the balancing changed their last bits;
-                                               # every other FMU must stay bit for bit
+            "Cosim_Organs_SystemicBeds.fmu",   # the balancing and the series changed their
+            "Cosim_Organs_LiverPortalFlow.fmu")  # last bits; every other FMU must stay bit
+                                                 # for bit
 STEPS = [1e-3] * 300 + [1e-4] * 250 + [1e-2] * 50
 CASES = [(v, p.name) for v in ("fmi2", "fmi3") for p in sorted((FMUS / v).glob("*.fmu"))]
 

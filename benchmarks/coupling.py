@@ -25,7 +25,10 @@
 * ``fmi_doStep_heart``: one doStep of the closed loop's Heart FMU from compiled code, time
   advancing by ``HEART_STEP`` (about the closed loop's vessel step): df/dx changes at every
   step (time-varying elastance, valves), so every call evaluates the Jacobian and the
-  propagator ``h phi1(h A)`` (issue 15).
+  propagator ``h phi1(h A)`` (issue 15);
+* ``fmi_doStep_<organ>``: the same for the closed loop's other FMUs with a varying df/dx
+  (SystemicBeds, LiverPortalFlow, Splanchnic), each step setting all their inputs first, as
+  the closed loop does (:func:`fmi_organ_step_ns`).
 """
 
 from __future__ import annotations
@@ -267,6 +270,56 @@ def fmi_heart_step_ns(n: int = 20_000, path: Path | None = None) -> float:
         c.close()
 
 
+#: the closed loop's organ FMUs of ``fmi_doStep_<name>``: inputs and their levels (SI units)
+ORGAN_STEPS = {
+    "systemic_beds": ("Cosim.Organs.SystemicBeds", {
+        "Q_car_l": 6.25e-6, "Q_car_r": 6.25e-6, "Q_bra_l": 3.75e-6, "Q_bra_r": 3.75e-6,
+        "Q_ren_l": 8.333e-6, "Q_ren_r": 8.333e-6, "Q_ili_l": 1.187e-5, "Q_ili_r": 1.187e-5,
+        "dR_baro": 0.01, "dV_baro": 1e-6, "P_ven": 466.6}),
+    "liver_portal_flow": ("Cosim.Organs.LiverPortalFlow",
+                          {"P_a": 1.2e4, "Q_pv": 1.875e-5, "P_v": 450.0}),
+    "splanchnic": ("Cosim.Organs.Splanchnic", {
+        "Q_sma": 1.167e-5, "Q_spl": 5e-6, "dR_baro": 0.01, "dV_baro": 1e-6, "P_pv_in": 999.92}),
+}
+
+
+def fmi_organ_step_ns(name: str, n: int = 20_000, path: Path | None = None) -> float:
+    """ns per step of an organ FMU of :data:`ORGAN_STEPS` called from compiled code as the
+    closed loop calls it: all its inputs set in one call, each 1 % around its level with a
+    phase of its own and a period of 5600 steps (so that df/dx changes at every step), then one
+    doStep of :data:`HEART_STEP`; ``path``: another build of the FMU (default: the shipped one)."""
+    import numpy as np
+    from cosim.core.jit import njit
+    from cosim.fmi.fmu import FMUComponent
+    from cosim.numerics import fmi_calls as F
+
+    @njit(cache=False)
+    def loop(ver, fn, inst, vrs, level, vals, n, sc, h):
+        t = 0.0
+        for k in range(n):
+            for j in range(level.size):
+                vals[j] = level[j] * (1.0 + 0.01 * np.sin(2 * np.pi * k / 5600.0 + j))
+            F.fmi_set_many(ver, fn, inst, vrs, vals, 0, level.size)
+            F.fmi_step(ver, fn, inst, t, h, sc)
+            t += h
+        return t
+
+    class_name, inputs = ORGAN_STEPS[name]
+    c = FMUComponent(path or resources.fmu_file(class_name), "bench", {})
+    try:
+        c.start(0.0, dict(inputs))
+        ver, fn, inst = c.addresses()
+        vrs = np.array([c.variables[k].vr for k in inputs], dtype=np.uint32)
+        level = np.array(list(inputs.values()))
+        vals, sc = np.zeros(level.size), np.zeros(8)
+        loop(ver, fn, inst, vrs, level, vals, 10, sc, HEART_STEP)   # compile, warm up
+        t0 = time.perf_counter()
+        loop(ver, fn, inst, vrs, level, vals, n, sc, HEART_STEP)
+        return (time.perf_counter() - t0) / n * 1e9
+    finally:
+        c.close()
+
+
 def main(quick: bool = False):
     rep = 2 if quick else 5
     c_ns = c_driver_ns(resources.fmu_file(RCR), "Q_in", "P_in",
@@ -295,3 +348,6 @@ def main(quick: bool = False):
     for name, ns in fmi_call_ns(20_000 if quick else 100_000).items():
         figure(f"fmi_{name}_rcr", ns, "ns", ".0f")
     figure("fmi_doStep_heart", fmi_heart_step_ns(5000 if quick else 20_000), "ns", ".0f")
+    for name in ORGAN_STEPS:
+        figure(f"fmi_doStep_{name}", fmi_organ_step_ns(name, 5000 if quick else 20_000), "ns",
+               ".0f")

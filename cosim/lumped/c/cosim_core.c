@@ -120,6 +120,7 @@ void cm_defaults(cm_instance* inst) {
   inst->n_phi = 0;
   inst->n_series = 0;
   inst->jxu_valid = 0;
+  inst->jac_cur = 0;
 }
 
 static int all_finite(const double* a, int n) {
@@ -156,6 +157,7 @@ static void set_xup_args(cm_instance* inst) {
 static int update(cm_instance* inst) {
   int i;
   if (!inst->dirty) return CM_OK;
+  inst->jac_cur = 0;  /* the Jacobian blocks were for other values */
   if ((inst->mode == CM_MODE_INSTANTIATED || inst->mode == CM_MODE_INIT) && !inst->states_set) {
     if (eval_x0(inst) != CM_OK) {
       cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the start values failed");
@@ -183,8 +185,13 @@ fail:
   return CM_ERROR;
 }
 
+#define CM_JAC_GU 1  /* jac_cur: jgu holds the values at the values of the last update */
+#define CM_JAC_XU 2  /* jac_cur: so do jfu, jfx, jgu and jgx */
+
+/* All six Jacobian blocks at the values of the last update (jac_cur: see jac_xu). */
 static int eval_jac(cm_instance* inst) {
   set_xup_args(inst);
+  inst->jac_cur = 0;
   inst->res[0] = inst->jfp;
   inst->res[1] = inst->jfu;
   inst->res[2] = inst->jfx;
@@ -199,20 +206,59 @@ static int eval_jac(cm_instance* inst) {
 #if CM_JXU_CONST
   memcpy(inst->jxu_key, inst->v + CM_OFF_P, sizeof(double) * CM_NP);
   inst->jxu_valid = 1;
+#else
+  inst->jac_cur = inst->dirty ? 0 : CM_JAC_XU | CM_JAC_GU;
 #endif
   return CM_OK;
 }
 
 /* The Jacobian blocks with respect to x and u (jfu, jfx, jgu, jgx) at the current values:
  * kept from the last evaluation if they depend on the parameters only (CM_JXU_CONST) and the
- * parameters are unchanged; the blocks with respect to p are then not up to date. */
+ * parameters are unchanged; otherwise kept while the values they were evaluated at are the
+ * current ones (jac_cur and not dirty: update clears jac_cur whenever it recomputes, and so
+ * does restoring an FMU state), so that the directional derivatives of several ports after a
+ * step cost one evaluation; else evaluated by cm_jacxu (not the blocks with respect to p, which
+ * are then not up to date). Every value is that of cm_jac (the same expressions). */
 static int jac_xu(cm_instance* inst) {
 #if CM_JXU_CONST
   if (inst->jxu_valid &&
       memcmp(inst->jxu_key, inst->v + CM_OFF_P, sizeof(double) * CM_NP) == 0)
     return CM_OK;
-#endif
   return eval_jac(inst);
+#else
+  if ((inst->jac_cur & CM_JAC_XU) && !inst->dirty) return CM_OK;
+  set_xup_args(inst);
+  inst->res[0] = inst->jfu;
+  inst->res[1] = inst->jfx;
+  inst->res[2] = inst->jgu;
+  inst->res[3] = inst->jgx;
+  inst->jac_cur = 0;
+  if (cm_jacxu(inst->arg, inst->res, inst->iw, inst->w, 0)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the Jacobian failed");
+    return CM_ERROR;
+  }
+  inst->jac_cur = inst->dirty ? 0 : CM_JAC_XU | CM_JAC_GU;
+  return CM_OK;
+#endif
+}
+
+/* The block dg/du alone at the current values (the feedthrough of outputs to inputs, what the
+ * ports ask for after a step), kept like the others (jac_xu); by cm_jgu. */
+static int jac_gu(cm_instance* inst) {
+#if CM_JXU_CONST
+  return jac_xu(inst);
+#else
+  if ((inst->jac_cur & CM_JAC_GU) && !inst->dirty) return CM_OK;
+  set_xup_args(inst);
+  inst->res[0] = inst->jgu;
+  inst->jac_cur &= ~CM_JAC_GU;
+  if (cm_jgu(inst->arg, inst->res, inst->iw, inst->w, 0)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the Jacobian failed");
+    return CM_ERROR;
+  }
+  if (!inst->dirty) inst->jac_cur |= CM_JAC_GU;
+  return CM_OK;
+#endif
 }
 
 /* a parameter value within its bounds, or an error message */
@@ -361,12 +407,13 @@ static int phi_series(double h, const double* jfx, const double* f, const double
 static int eval_step_start(cm_instance* inst) {
   int i;
   set_xup_args(inst);
-  inst->jxu_valid = 0;
   if (!inst->dirty) {
+    if (inst->jac_cur & CM_JAC_XU) return CM_OK;  /* df/dx at these values: jac_xu, eval_jac */
     inst->res[0] = inst->jfx;
     if (cm_jfx(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
     return CM_OK;
   }
+  inst->jac_cur = 0;  /* jfx is overwritten for other values than the other blocks' */
   inst->res[0] = inst->v + CM_OFF_DX;
   inst->res[1] = inst->jfx;
   if (cm_odejfx(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
@@ -507,7 +554,7 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
                    const unsigned int* known, size_t nk, const double* dv_known,
                    double* dv_unknown, const char* fname) {
   size_t a, b;
-  int wrt_p = 0;
+  int wrt_p = 0, gu_only = 1;  /* gu_only: outputs with respect to inputs (dg/du) alone */
   if ((nu > 0 && (unknown == NULL || dv_unknown == NULL)) ||
       (nk > 0 && (known == NULL || dv_known == NULL))) {
     cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
@@ -521,6 +568,7 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
               unknown[a]);
       return CM_ERROR;
     }
+    if (r < CM_OFF_Y || r >= CM_OFF_DX) gu_only = 0;
   }
   for (b = 0; b < nk; b++) {
     int c = value_index(known[b]);
@@ -530,12 +578,14 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
       return CM_ERROR;
     }
     if (c < CM_OFF_U) wrt_p = 1;
+    if (c < CM_OFF_U || c >= CM_OFF_X) gu_only = 0;
     if (!isfinite(dv_known[b])) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: seed %zu is not finite", fname, b);
       return CM_ERROR;
     }
   }
-  if (update(inst) != CM_OK || (wrt_p ? eval_jac(inst) : jac_xu(inst)) != CM_OK)
+  if (update(inst) != CM_OK ||
+      (wrt_p ? eval_jac(inst) : gu_only ? jac_gu(inst) : jac_xu(inst)) != CM_OK)
     return CM_ERROR;
   for (a = 0; a < nu; a++) {
     double s = 0.0, e;
@@ -710,6 +760,7 @@ int cm_state_set(cm_instance* inst, void* state, const char* fname) {
   inst->states_set = s->states_set;
   memcpy(inst->v, s->v, sizeof inst->v);
   inst->dirty = own ? s->dirty : 1;
+  inst->jac_cur = 0;  /* other values than those of the Jacobian blocks */
   return CM_OK;
 }
 

@@ -145,6 +145,9 @@ typedef struct cm_instance {
   /* CM_JXU_CONST: jfu, jfx, jgu, jgx hold the values for the parameters jxu_key if jxu_valid */
   int jxu_valid;
   double jxu_key[CM_NP + 1];
+  /* otherwise: which blocks hold the values at the values of the last update (bits: 1 jgu,
+   * 2 jfu, jfx, jgu and jgx; cosim_core.c, jac_xu) */
+  int jac_cur;
   /* the step propagator Phi = h phi1(h A) (NX x NX, column-major), valid if phi_valid, for
    * the step size phi_h and the key phi_key (parameters or df/dx, see CM_STEP_KEY) */
   int phi_valid;

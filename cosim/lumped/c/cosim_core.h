@@ -25,9 +25,11 @@
  * rigorous bound of its tail (phi_series, cosim_core.c); when that matrix's norm is too large
  * for the series, Phi is computed as above, cached and keyed by (h, df/dx). Keys are compared
  * bit for bit. The result of a step is a function of (h, df/dx, f) alone, never of the
- * instance's history (a step redone from a saved state gives the same bits). Likewise, if the Jacobian
- * blocks with respect to x and u depend on the parameters only (CM_JXU_CONST), a directional
- * derivative with respect to states and inputs reuses them while p is unchanged.
+ * instance's history (a step redone from a saved state gives the same bits). Likewise, if the
+ * Jacobian blocks with respect to x and u depend on the parameters only (CM_JXU_CONST), a
+ * directional derivative with respect to states and inputs reuses them while p is unchanged;
+ * otherwise they are evaluated without the blocks with respect to p (dg/du alone if only
+ * outputs with respect to inputs are asked for) and kept while the values are current.
  *
  * Symbols: every function and table shared between the C files of one FMU is renamed
  * with the model's prefix CM_PREFIX (cm_model_data.h: model identifier, FMI version and

@@ -498,7 +498,8 @@ int cm_do_step(cm_instance* inst, double t, double h) {
                         inst->work);
     if (rc < 0) {
       cm_logf(inst, CM_ERROR, "logStatusError",
-              "doStep: matrix exponential failed at t = %g (step size %g)", inst->time, h);
+              "doStep: the step propagator failed at t = %g (step size %g): df/dx or the "
+              "increment is not finite (an input or state out of range?)", inst->time, h);
       return CM_ERROR;
     }
     if (rc == 0) {

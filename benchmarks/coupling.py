@@ -24,8 +24,8 @@
   set FMU state, directional derivative), the parts of the coupling's cost;
 * ``fmi_doStep_heart``: one doStep of the closed loop's Heart FMU from compiled code, time
   advancing by ``HEART_STEP`` (about the closed loop's vessel step): df/dx changes at every
-  step (time-varying elastance, valves), so every call evaluates the Jacobian and the
-  propagator ``h phi1(h A)`` (issue 15);
+  step (time-varying elastance, valves), so every call evaluates df/dx and the vector
+  ``h phi1(h A) f`` (issue 15; ``docs/organ-models.md``, "Integrator inside doStep");
 * ``fmi_doStep_<organ>``: the same for the closed loop's other FMUs with a varying df/dx
   (SystemicBeds, LiverPortalFlow, Splanchnic), each step setting all their inputs first, as
   the closed loop does (:func:`fmi_organ_step_ns`).

@@ -54,6 +54,25 @@ int cm_name_ok(const char* name) {
   return 0;
 }
 
+/* nom_up[i] = 2^e_i, the power of 2 nearest the state's nominal value (by its mantissa:
+ * m 2^e with m in [0.5, 1) is nearer 2^(e-1) if m < 1/sqrt(2)), |e_i| <= 256, and nom_down[i] =
+ * 2^-e_i; 1 for a nominal that is not a positive finite number. */
+static void nominal_scales(cm_instance* inst) {
+  int i;
+  for (i = 0; i < CM_NX; i++) {
+    double nom = cm_nominal_x[i];
+    int e = 0;
+    if (nom > 0.0 && isfinite(nom)) {
+      double m = frexp(nom, &e);
+      if (m < 0.70710678118654752) e--;
+      if (e > 256) e = 256;
+      if (e < -256) e = -256;
+    }
+    inst->nom_up[i] = ldexp(1.0, e);
+    inst->nom_down[i] = ldexp(1.0, -e);
+  }
+}
+
 void cm_init_instance(cm_instance* inst, const char* name, int fmi_major, int is_cosim,
                       int logging_on, cm_log_fn log, void* env) {
   inst->magic = CM_MAGIC;
@@ -65,6 +84,7 @@ void cm_init_instance(cm_instance* inst, const char* name, int fmi_major, int is
   inst->logging_on = logging_on;
   inst->log = log;
   inst->env = env;
+  nominal_scales(inst);
   cm_defaults(inst);
 }
 
@@ -98,7 +118,9 @@ void cm_defaults(cm_instance* inst) {
   inst->n_rhs = 0;
   inst->phi_valid = 0;
   inst->n_phi = 0;
+  inst->n_series = 0;
   inst->jxu_valid = 0;
+  inst->jac_cur = 0;
 }
 
 static int all_finite(const double* a, int n) {
@@ -135,18 +157,18 @@ static void set_xup_args(cm_instance* inst) {
 static int update(cm_instance* inst) {
   int i;
   if (!inst->dirty) return CM_OK;
+  inst->jac_cur = 0;  /* the Jacobian blocks were for other values */
   if ((inst->mode == CM_MODE_INSTANTIATED || inst->mode == CM_MODE_INIT) && !inst->states_set) {
     if (eval_x0(inst) != CM_OK) {
       cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the start values failed");
       return CM_ERROR;
     }
   }
+  /* g and f in one call (cm_outode: their shared subexpressions once) */
   set_xup_args(inst);
   inst->res[0] = inst->v + CM_OFF_Y;
-  if (cm_out(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
-  set_xup_args(inst);
-  inst->res[0] = inst->v + CM_OFF_DX;
-  if (cm_ode(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+  inst->res[1] = inst->v + CM_OFF_DX;
+  if (cm_outode(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
   inst->n_rhs++;
   for (i = CM_OFF_X; i < CM_NV; i++) {
     if (!isfinite(inst->v[i])) {
@@ -163,8 +185,13 @@ fail:
   return CM_ERROR;
 }
 
+#define CM_JAC_GU 1  /* jac_cur: jgu holds the values at the values of the last update */
+#define CM_JAC_XU 2  /* jac_cur: so do jfu, jfx, jgu and jgx */
+
+/* All six Jacobian blocks at the values of the last update (jac_cur: see jac_xu). */
 static int eval_jac(cm_instance* inst) {
   set_xup_args(inst);
+  inst->jac_cur = 0;
   inst->res[0] = inst->jfp;
   inst->res[1] = inst->jfu;
   inst->res[2] = inst->jfx;
@@ -179,20 +206,59 @@ static int eval_jac(cm_instance* inst) {
 #if CM_JXU_CONST
   memcpy(inst->jxu_key, inst->v + CM_OFF_P, sizeof(double) * CM_NP);
   inst->jxu_valid = 1;
+#else
+  inst->jac_cur = inst->dirty ? 0 : CM_JAC_XU | CM_JAC_GU;
 #endif
   return CM_OK;
 }
 
 /* The Jacobian blocks with respect to x and u (jfu, jfx, jgu, jgx) at the current values:
  * kept from the last evaluation if they depend on the parameters only (CM_JXU_CONST) and the
- * parameters are unchanged; the blocks with respect to p are then not up to date. */
+ * parameters are unchanged; otherwise kept while the values they were evaluated at are the
+ * current ones (jac_cur and not dirty: update clears jac_cur whenever it recomputes, and so
+ * does restoring an FMU state), so that the directional derivatives of several ports after a
+ * step cost one evaluation; else evaluated by cm_jacxu (not the blocks with respect to p, which
+ * are then not up to date). Every value is that of cm_jac (the same expressions). */
 static int jac_xu(cm_instance* inst) {
 #if CM_JXU_CONST
   if (inst->jxu_valid &&
       memcmp(inst->jxu_key, inst->v + CM_OFF_P, sizeof(double) * CM_NP) == 0)
     return CM_OK;
-#endif
   return eval_jac(inst);
+#else
+  if ((inst->jac_cur & CM_JAC_XU) && !inst->dirty) return CM_OK;
+  set_xup_args(inst);
+  inst->res[0] = inst->jfu;
+  inst->res[1] = inst->jfx;
+  inst->res[2] = inst->jgu;
+  inst->res[3] = inst->jgx;
+  inst->jac_cur = 0;
+  if (cm_jacxu(inst->arg, inst->res, inst->iw, inst->w, 0)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the Jacobian failed");
+    return CM_ERROR;
+  }
+  inst->jac_cur = inst->dirty ? 0 : CM_JAC_XU | CM_JAC_GU;
+  return CM_OK;
+#endif
+}
+
+/* The block dg/du alone at the current values (the feedthrough of outputs to inputs, what the
+ * ports ask for after a step), kept like the others (jac_xu); by cm_jgu. */
+static int jac_gu(cm_instance* inst) {
+#if CM_JXU_CONST
+  return jac_xu(inst);
+#else
+  if ((inst->jac_cur & CM_JAC_GU) && !inst->dirty) return CM_OK;
+  set_xup_args(inst);
+  inst->res[0] = inst->jgu;
+  inst->jac_cur &= ~CM_JAC_GU;
+  if (cm_jgu(inst->arg, inst->res, inst->iw, inst->w, 0)) {
+    cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the Jacobian failed");
+    return CM_ERROR;
+  }
+  if (!inst->dirty) inst->jac_cur |= CM_JAC_GU;
+  return CM_OK;
+#endif
 }
 
 /* a parameter value within its bounds, or an error message */
@@ -329,6 +395,43 @@ int cm_exit_init(cm_instance* inst) {
 }
 
 static int phi_pade(double h, const double* jfx, double* phi, double* w, int* piv);
+static int phi_series(double h, const double* jfx, const double* f, const double* up,
+                      const double* down, double* dx, double* w);
+
+#if !CM_JFX_CONST
+/* What a step of a model with a state- or input-dependent df/dx needs at its start: f (into
+ * the derivatives' segment of v) and df/dx (jfx) at (x, u, p). If the values are up to date
+ * (not dirty), f is known and only df/dx is evaluated (cm_jfx); otherwise both come from one
+ * call (cm_odejfx), and the outputs are left to the update after the step (the instance stays
+ * dirty). A derivative that is not finite is an error naming it. */
+static int eval_step_start(cm_instance* inst) {
+  int i;
+  set_xup_args(inst);
+  if (!inst->dirty) {
+    if (inst->jac_cur & CM_JAC_XU) return CM_OK;  /* df/dx at these values: jac_xu, eval_jac */
+    inst->res[0] = inst->jfx;
+    if (cm_jfx(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+    return CM_OK;
+  }
+  inst->jac_cur = 0;  /* jfx is overwritten for other values than the other blocks' */
+  inst->res[0] = inst->v + CM_OFF_DX;
+  inst->res[1] = inst->jfx;
+  if (cm_odejfx(inst->arg, inst->res, inst->iw, inst->w, 0)) goto fail;
+  inst->n_rhs++;
+  for (i = CM_OFF_DX; i < CM_NV; i++) {
+    if (!isfinite(inst->v[i])) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "%s = %g is not finite at t = %.17g (an input or state out of range?)",
+              cm_names[i], inst->v[i], inst->time);
+      return CM_ERROR;
+    }
+  }
+  return CM_OK;
+fail:
+  cm_logf(inst, CM_ERROR, "logStatusError", "evaluation of the model equations failed");
+  return CM_ERROR;
+}
+#endif
 
 /* The step propagator Phi = h phi1(h A) for the step size h, from the cache if neither h nor
  * its key (the parameters, or df/dx: CM_STEP_KEY) changed since it was computed. Phi is the
@@ -337,8 +440,7 @@ static int propagator(cm_instance* inst, double h) {
 #if CM_JFX_CONST
   const double* key = inst->v + CM_OFF_P;
 #else
-  const double* key = inst->jfx;
-  if (eval_jac(inst) != CM_OK) return CM_ERROR;
+  const double* key = inst->jfx;  /* evaluated by eval_step_start */
 #endif
   if (inst->phi_valid && inst->phi_h == h &&
       memcmp(inst->phi_key, key, sizeof(double) * CM_STEP_KEY) == 0)
@@ -383,12 +485,33 @@ int cm_do_step(cm_instance* inst, double t, double h) {
   for (i = 0; i < CM_NX; i++) x_before[i] = inst->v[CM_OFF_X + i];
   if (CM_NX > 0 && h > 0) {
     /* f(x, u, p): up to date unless an input, the state or the time changed (dirty) */
+#if CM_JFX_CONST
     if (update(inst) != CM_OK) return CM_ERROR;
-    if (propagator(inst, h) != CM_OK) return CM_ERROR;
-    for (i = 0; i < CM_NX; i++) {
-      double s = 0.0;
-      for (j = 0; j < CM_NX; j++) s += inst->phi[i + j * CM_NX] * inst->v[CM_OFF_DX + j];
-      dx[i] = s;
+#else
+    if (eval_step_start(inst) != CM_OK) return CM_ERROR;  /* and df/dx */
+#endif
+#if CM_JFX_CONST
+    {
+#else
+    /* the vector Phi f by the series, unless h A is too large for it (phi_series) */
+    int rc = phi_series(h, inst->jfx, inst->v + CM_OFF_DX, inst->nom_up, inst->nom_down, dx,
+                        inst->work);
+    if (rc < 0) {
+      cm_logf(inst, CM_ERROR, "logStatusError",
+              "doStep: the step propagator failed at t = %g (step size %g): df/dx or the "
+              "increment is not finite (an input or state out of range?)", inst->time, h);
+      return CM_ERROR;
+    }
+    if (rc == 0) {
+      inst->n_series++;
+    } else {
+#endif
+      if (propagator(inst, h) != CM_OK) return CM_ERROR;
+      for (i = 0; i < CM_NX; i++) {
+        double s = 0.0;
+        for (j = 0; j < CM_NX; j++) s += inst->phi[i + j * CM_NX] * inst->v[CM_OFF_DX + j];
+        dx[i] = s;
+      }
     }
     for (i = 0; i < CM_NX; i++) inst->v[CM_OFF_X + i] += dx[i];
   }
@@ -432,7 +555,7 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
                    const unsigned int* known, size_t nk, const double* dv_known,
                    double* dv_unknown, const char* fname) {
   size_t a, b;
-  int wrt_p = 0;
+  int wrt_p = 0, gu_only = 1;  /* gu_only: outputs with respect to inputs (dg/du) alone */
   if ((nu > 0 && (unknown == NULL || dv_unknown == NULL)) ||
       (nk > 0 && (known == NULL || dv_known == NULL))) {
     cm_logf(inst, CM_ERROR, "logStatusError", "%s: NULL array argument", fname);
@@ -446,6 +569,7 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
               unknown[a]);
       return CM_ERROR;
     }
+    if (r < CM_OFF_Y || r >= CM_OFF_DX) gu_only = 0;
   }
   for (b = 0; b < nk; b++) {
     int c = value_index(known[b]);
@@ -455,12 +579,14 @@ int cm_directional(cm_instance* inst, const unsigned int* unknown, size_t nu,
       return CM_ERROR;
     }
     if (c < CM_OFF_U) wrt_p = 1;
+    if (c < CM_OFF_U || c >= CM_OFF_X) gu_only = 0;
     if (!isfinite(dv_known[b])) {
       cm_logf(inst, CM_ERROR, "logStatusError", "%s: seed %zu is not finite", fname, b);
       return CM_ERROR;
     }
   }
-  if (update(inst) != CM_OK || (wrt_p ? eval_jac(inst) : jac_xu(inst)) != CM_OK)
+  if (update(inst) != CM_OK ||
+      (wrt_p ? eval_jac(inst) : gu_only ? jac_gu(inst) : jac_xu(inst)) != CM_OK)
     return CM_ERROR;
   for (a = 0; a < nu; a++) {
     double s = 0.0, e;
@@ -635,6 +761,7 @@ int cm_state_set(cm_instance* inst, void* state, const char* fname) {
   inst->states_set = s->states_set;
   memcpy(inst->v, s->v, sizeof inst->v);
   inst->dirty = own ? s->dirty : 1;
+  inst->jac_cur = 0;  /* other values than those of the Jacobian blocks */
   return CM_OK;
 }
 
@@ -1032,4 +1159,110 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
   }
   if (!all_finite(phi, nn)) return -1;
   return 0;
+}
+
+/* ---- the propagator as a vector: the Taylor series of phi1 ----
+ * dx = h phi1(h A) f for one vector f, without the matrix: with a diagonal D of powers of 2,
+ * B = D^-1 h A D and g = D^-1 f (both exact),
+ *     dx = h D phi1(B) g,   phi1(B) g = sum_{k >= 0} t_k,   t_0 = g,  t_k = B t_(k-1) / (k + 1),
+ * one n x n mat-vec per term. Norms are the 1-norm of vectors and the induced matrix norm,
+ * nu = ||B||_1 (max column sum). Since ||t_(k+j)|| <= ||t_k|| nu^j (k+1)! / (k+1+j)!, the terms
+ * left out after t_K sum to at most
+ *     T_K = ||t_K|| (nu / (K+2)) / (1 - nu / (K+3))     (nu < K + 3),
+ * and the series stops at the first K with T_K <= 2^-53 max_i |S_i| (S: the partial sum):
+ * the truncation is below the unit round-off of the largest entry of D^-1 dx / h. The
+ * rounding of the sum is that of K mat-vecs with ||B|| <= nu and terms that decrease at least
+ * geometrically (by nu / 2 <= 1/4): a few units of round-off times sum_k ||t_k|| <= e^nu ||g||,
+ * and ||g|| <= ||phi1(B)^-1|| ||phi1(B) g||, ||phi1(B)^-1|| <= 1 / (1 - (e^nu - 1 - nu) / nu)
+ * <= 1.43 for nu <= 1/2: the sum does not cancel.
+ * D: the states' nominal scales (up, down: 2^e_i, 2^-e_i); if nu > CM_SERIES_NU with them,
+ * D is that times the balancing of B by powers of 2 (balance, from D = I each time, so that
+ * the result depends on (h, A, f) alone). If nu still exceeds CM_SERIES_NU, or the series has
+ * not stopped after CM_SERIES_KMAX terms, the result is 1 and the caller takes the matrix Phi
+ * (scaling and squaring, phi_pade); -1 if h A or f is not finite, 0 with dx set otherwise.
+ * Multiplying by a power of 2 changes no bit of a product or sum (away from underflow), so
+ * the terms are those of the series in the units of D, whatever D is: D only sets nu, the
+ * stopping point, and the choice of the matrix. Cost: about (K + 3) n^2 multiply-adds, K = 6
+ * to 14 for nu = 1e-3 to 1/2; the matrix costs about 14 n^3 (phi_pade). w: n^2 doubles. */
+#ifndef CM_SERIES_NU
+#define CM_SERIES_NU 0.5
+#endif
+#ifndef CM_SERIES_KMAX
+#define CM_SERIES_KMAX 30
+#endif
+
+/* ||x||_1 of an n x n matrix (column-major), or a value that is not finite if an entry is not */
+static double norm1(const double* x) {
+  int i, j;
+  double norm = 0.0, total = 0.0;
+  for (j = 0; j < CM_NX; j++) {
+    double col = 0.0;
+    CM_UNROLL
+    for (i = 0; i < CM_NX; i++) col += fabs(x[i + j * CM_NX]);
+    total += col;
+    if (col > norm) norm = col;
+  }
+  return isfinite(total) ? norm : total;
+}
+
+static int phi_series(double h, const double* jfx, const double* f, const double* up,
+                      const double* down, double* dx, double* w) {
+  const int n = CM_NX;
+  double b_up[CM_NX + 1], b_down[CM_NX + 1];
+  double g[CM_NX + 1], t[CM_NX + 1], s[CM_NX + 1];
+  double* b = w;
+  double nu, smax;
+  int i, j, k;
+  for (i = 0; i < n; i++) {
+    if (!isfinite(f[i])) return -1;
+    b_up[i] = up[i];
+    b_down[i] = down[i];
+  }
+  for (j = 0; j < n; j++)  /* B = D^-1 (h A) D */
+    for (i = 0; i < n; i++) b[i + j * n] = (h * jfx[i + j * n]) * (down[i] * up[j]);
+  nu = norm1(b);
+  if (!isfinite(nu)) return -1;
+  if (nu > CM_SERIES_NU) {
+    int ex[CM_NX + 1];
+    balance(b, ex);
+    for (i = 0; i < n; i++) {
+      b_up[i] = ldexp(up[i], ex[i]);
+      b_down[i] = ldexp(down[i], -ex[i]);
+    }
+    nu = norm1(b);
+    if (!(nu <= CM_SERIES_NU)) return 1;
+  }
+  smax = 0.0;
+  for (i = 0; i < n; i++) {
+    g[i] = f[i] * b_down[i];
+    t[i] = s[i] = g[i];
+    if (fabs(s[i]) > smax) smax = fabs(s[i]);
+  }
+  for (k = 1; k <= CM_SERIES_KMAX; k++) {
+    double acc[CM_NX + 1], tn = 0.0;
+    const double c = 1.0 / (double)(k + 1);
+    CM_UNROLL
+    for (i = 0; i < n; i++) acc[i] = 0.0;
+    for (j = 0; j < n; j++) { /* B t, column by column (contiguous) */
+      const double tj = t[j];
+      const double* bj = b + j * n;
+      CM_UNROLL
+      for (i = 0; i < n; i++) acc[i] += bj[i] * tj;
+    }
+    smax = 0.0;
+    for (i = 0; i < n; i++) {
+      t[i] = acc[i] * c;
+      s[i] += t[i];
+      tn += fabs(t[i]);
+      if (fabs(s[i]) > smax) smax = fabs(s[i]);
+    }
+    /* T_k <= 2^-53 max|S_i| (nu <= 1/2 < k + 3) */
+    if (tn * (nu / (double)(k + 2)) <= 0x1p-53 * smax * (1.0 - nu / (double)(k + 3))) {
+      for (i = 0; i < n; i++) dx[i] = (h * s[i]) * b_up[i];
+      for (i = 0; i < n; i++)
+        if (!isfinite(dx[i])) return -1;
+      return 0;
+    }
+  }
+  return 1;
 }

@@ -132,6 +132,20 @@ def test_badly_scaled_matrix_is_balanced_then_summed(driver):
     assert worst <= TOL_SERIES, f"off by {worst:.2e} (allowed {TOL_SERIES:g})"
 
 
+@pytest.mark.parametrize("tiny", [1e-40, 1e-20, 1e-12])
+def test_balanced_series_stops_at_round_off_in_the_nominal_units(driver, tiny):
+    """A matrix the balancing rescales by up to 2^130 (B[1, 0] tiny): the state it shrinks
+    must still be summed to round-off in the nominal units. A stop test in the balanced units
+    left 9.5e-5, 5.6e-7 and 9e-11 of the increment here (review of 2026-12-18)."""
+    b0 = np.diag(np.full(N, -1e-6))
+    b0[0, 0], b0[0, 1], b0[1, 0] = -0.49, 0.6, tiny      # ||B0||_1 = 0.6 > 1/2: balanced
+    g = np.ones(N)
+    path, dx = driver(b0 / H, g, np.ones(N))
+    assert path == "series", path
+    err = _error(dx, H * _reference(b0, g), np.ones(N))
+    assert err <= TOL_SERIES, f"B[1, 0] = {tiny:g}: off by {err:.2e} (allowed {TOL_SERIES:g})"
+
+
 @pytest.mark.parametrize("rho", [0.8, 5.0, 40.0])
 def test_stiff_matrix_goes_to_scaling_and_squaring(driver, rho):
     """A spectral radius above 1/2: no diagonal scaling brings ||B||_1 to 1/2, the series is

@@ -1169,8 +1169,13 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
  * nu = ||B||_1 (max column sum). Since ||t_(k+j)|| <= ||t_k|| nu^j (k+1)! / (k+1+j)!, the terms
  * left out after t_K sum to at most
  *     T_K = ||t_K|| (nu / (K+2)) / (1 - nu / (K+3))     (nu < K + 3),
- * and the series stops at the first K with T_K <= 2^-53 max_i |S_i| (S: the partial sum):
- * the truncation is below the unit round-off of the largest entry of D^-1 dx / h. The
+ * and the series stops at the first K with W T_K <= 2^-53 max_i w_i |S_i| (S: the partial
+ * sum; w_i = 2^ex_i the balancing's factor of state i, 1 without balancing, W = max w_i): the
+ * truncation is below the unit round-off of the largest entry of dx / h in the units of the
+ * states' nominal scales, whatever the balancing did (a state the balancing shrinks would
+ * otherwise get only 2^-53 of the largest balanced entry: 1e-4 of its own size was seen). The
+ * guarantee is normwise (max norm, nominal units): a component far below its nominal size
+ * may carry a relative error above round-off. The
  * rounding of the sum is that of K mat-vecs with ||B|| <= nu and terms that decrease at least
  * geometrically (by nu / 2 <= 1/4): a few units of round-off times sum_k ||t_k|| <= e^nu ||g||,
  * and ||g|| <= ||phi1(B)^-1|| ||phi1(B) g||, ||phi1(B)^-1|| <= 1 / (1 - (e^nu - 1 - nu) / nu)
@@ -1179,10 +1184,11 @@ static int phi_pade(double h, const double* jfx, double* phi, double* w, int* pi
  * D is that times the balancing of B by powers of 2 (balance, from D = I each time, so that
  * the result depends on (h, A, f) alone). If nu still exceeds CM_SERIES_NU, or the series has
  * not stopped after CM_SERIES_KMAX terms, the result is 1 and the caller takes the matrix Phi
- * (scaling and squaring, phi_pade); -1 if h A or f is not finite, 0 with dx set otherwise.
+ * (scaling and squaring, phi_pade), as it is when a scaled quantity (B, D^-1 f, dx) leaves
+ * the normal range; -1 if h A or f is not finite, 0 with dx set otherwise.
  * Multiplying by a power of 2 changes no bit of a product or sum (away from underflow), so
  * the terms are those of the series in the units of D, whatever D is: D only sets nu, the
- * stopping point, and the choice of the matrix. Cost: about (K + 3) n^2 multiply-adds, K = 6
+ * stopping point, and the choice of the matrix. Cost: about (K + 3) n^2 multiply-adds, K = 3
  * to 14 for nu = 1e-3 to 1/2; the matrix costs about 14 n^3 (phi_pade). w: n^2 doubles. */
 #ifndef CM_SERIES_NU
 #define CM_SERIES_NU 0.5
@@ -1210,24 +1216,30 @@ static int phi_series(double h, const double* jfx, const double* f, const double
   const int n = CM_NX;
   double b_up[CM_NX + 1], b_down[CM_NX + 1];
   double g[CM_NX + 1], t[CM_NX + 1], s[CM_NX + 1];
+  double wt[CM_NX + 1];      /* the balancing's factors: the weights of the nominal units */
   double* b = w;
-  double nu, smax;
+  double nu, smax, wmax = 1.0;
   int i, j, k;
   for (i = 0; i < n; i++) {
     if (!isfinite(f[i])) return -1;
     b_up[i] = up[i];
     b_down[i] = down[i];
+    wt[i] = 1.0;
   }
+  for (i = 0; i < n * n; i++)
+    if (!isfinite(h * jfx[i])) return -1;
   for (j = 0; j < n; j++)  /* B = D^-1 (h A) D */
     for (i = 0; i < n; i++) b[i + j * n] = (h * jfx[i + j * n]) * (down[i] * up[j]);
   nu = norm1(b);
-  if (!isfinite(nu)) return -1;
+  if (!isfinite(nu)) return 1;   /* the scaling overflowed: the matrix, unscaled */
   if (nu > CM_SERIES_NU) {
     int ex[CM_NX + 1];
     balance(b, ex);
     for (i = 0; i < n; i++) {
       b_up[i] = ldexp(up[i], ex[i]);
       b_down[i] = ldexp(down[i], -ex[i]);
+      wt[i] = ldexp(1.0, ex[i]);
+      if (wt[i] > wmax) wmax = wt[i];
     }
     nu = norm1(b);
     if (!(nu <= CM_SERIES_NU)) return 1;
@@ -1235,8 +1247,9 @@ static int phi_series(double h, const double* jfx, const double* f, const double
   smax = 0.0;
   for (i = 0; i < n; i++) {
     g[i] = f[i] * b_down[i];
+    if (!isfinite(g[i]) || (f[i] != 0.0 && !(fabs(g[i]) >= 0x1p-1022))) return 1;
     t[i] = s[i] = g[i];
-    if (fabs(s[i]) > smax) smax = fabs(s[i]);
+    if (fabs(s[i]) * wt[i] > smax) smax = fabs(s[i]) * wt[i];
   }
   for (k = 1; k <= CM_SERIES_KMAX; k++) {
     double acc[CM_NX + 1], tn = 0.0;
@@ -1254,13 +1267,13 @@ static int phi_series(double h, const double* jfx, const double* f, const double
       t[i] = acc[i] * c;
       s[i] += t[i];
       tn += fabs(t[i]);
-      if (fabs(s[i]) > smax) smax = fabs(s[i]);
+      if (fabs(s[i]) * wt[i] > smax) smax = fabs(s[i]) * wt[i];
     }
-    /* T_k <= 2^-53 max|S_i| (nu <= 1/2 < k + 3) */
-    if (tn * (nu / (double)(k + 2)) <= 0x1p-53 * smax * (1.0 - nu / (double)(k + 3))) {
+    /* W T_k <= 2^-53 max w_i |S_i| (nu <= 1/2 < k + 3) */
+    if (tn * wmax * (nu / (double)(k + 2)) <= 0x1p-53 * smax * (1.0 - nu / (double)(k + 3))) {
       for (i = 0; i < n; i++) dx[i] = (h * s[i]) * b_up[i];
       for (i = 0; i < n; i++)
-        if (!isfinite(dx[i])) return -1;
+        if (!isfinite(dx[i])) return 1;
       return 0;
     }
   }

@@ -45,7 +45,12 @@ from cosim.numerics.codes import (
     DIAG_COURANT, DIAG_JUNCTION, DIAG_NEWTON, DIAG_NEWTON_MAX, END_JUNCTION, END_PERIODIC,
     END_PORT_P, END_PORT_Q, FAIL_AREA, FAIL_CFL, FAIL_COUPLING, FAIL_JUNCTION, FAIL_NEWTON, OK,
 )
+from cosim.numerics.clock import thread_cpu_ns, wall_ns
 from cosim.numerics.ends import commit_end, end_state
+from cosim.numerics.governor import (
+    G_BLOCK, G_CPU, G_REGION_NS, G_REGIONS, G_STEP_CPU, G_STEP_REGION, G_WORK_MAX_NS,
+    G_WORK_NS, after_step,
+)
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.ports import (
     CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_components, current_response,
@@ -363,7 +368,12 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
     blocks = work.blocks
     out = work.block_out
     nb = blocks.shape[0] - 1
+    gov = work.parallel
+    timed = gov.shape[0] >= G_BLOCK + 2 * nb
+    cpu = timed and gov[G_CPU] == 1
     for b in prange(nb):
+        w0 = wall_ns() if timed else 0
+        c0 = thread_cpu_ns() if cpu else 0
         cnt = work.block_diag[b]
         for d in range(cnt.shape[0]):
             cnt[d] = 0.0
@@ -378,6 +388,18 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
         out[b, 2] = where
         out[b, 3] = rate
         out[b, 4] = rank
+        if cpu:
+            gov[G_BLOCK + nb + b] = thread_cpu_ns() - c0
+        if timed:
+            gov[G_BLOCK + b] = wall_ns() - w0
+    if timed:
+        most = 0
+        for b in range(nb):
+            gov[G_WORK_NS] += gov[G_BLOCK + b]
+            most = max(most, gov[G_BLOCK + b])
+            if cpu:
+                gov[G_STEP_CPU] += gov[G_BLOCK + nb + b]
+        gov[G_WORK_MAX_NS] += most
     diag = work.diag
     for b in range(nb):
         diag[DIAG_NEWTON] += work.block_diag[b, DIAG_NEWTON]
@@ -412,8 +434,16 @@ def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second):
             return st, v, where, 0.0
         return stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter, dt, second, 0,
                            nv, 0)
-    return stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order, sch.limiter,
-                         dt, second)
+    r0 = wall_ns()
+    st, v, where, rate = stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order,
+                                       sch.limiter, dt, second)
+    gov = work.parallel
+    if gov.shape[0] > G_BLOCK:
+        r = wall_ns() - r0
+        gov[G_STEP_REGION] += r
+        gov[G_REGION_NS] += r
+        gov[G_REGIONS] += 1
+    return st, v, where, rate
 
 
 @njit(cache=True)
@@ -445,7 +475,11 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
     has_vein = False
     for v in range(off.shape[0] - 1):
         has_vein |= lay.law[v] != ARTERY
+    gov = work.parallel
+    governed = gov.shape[0] > G_BLOCK
     for k in range(n_steps):
+        t_step = wall_ns()
+        on_threads = gov[0] != 0 and work.blocks.shape[0] > 2
         t_n = t_start + (n0 + k) * dt
         st = gather_inputs(ports, k)
         if st != OK:
@@ -504,6 +538,8 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
             commit_end(ends.kind[e], -1.0 if e % 2 == 0 else 1.0, ends.par[e], ends.st[e],
                        qsum[e], dt)
             work.vol[e] += dt * qsum[e]
+        if governed:
+            after_step(gov, wall_ns() - t_step, on_threads)
         if sample_every > 0 and (sample_offset + k + 1) % sample_every == 0:
             st, v, where, _ = vessel_ends(A, Q, lay, ends, series[:, k + 1], 0.0, t_n + dt, sch,
                                           work, ports)

@@ -25,7 +25,6 @@ The packed arrays are the fields of its bundles (:mod:`cosim.numerics.bundles`),
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -188,8 +187,9 @@ class NetworkSolver:
         self.Q = self._per_cell(initial_flow, "initial_flow")
         self.reset_incoming_invariants()
         self.threads = threads_for(nc, threads)
-        self.work = work_arrays(network, lay, self.threads)
-        self.governor = ThreadGovernor(self.threads)
+        work = work_arrays(network, lay, self.threads)
+        self.governor = ThreadGovernor(self.threads, len(work.blocks) - 1)
+        self.work = work._replace(parallel=self.governor.state)   # the compiled governor's
         self._diag_scratch = np.zeros(codes.DIAG_SIZE)
         self._work_sampling = self.work._replace(diag=self._diag_scratch)
         self._no_plan = (ProbePlan(*(np.zeros(0, dtype=np.int64),) * 3, np.zeros(0)), 0,
@@ -365,10 +365,9 @@ class NetworkSolver:
             set_num_threads(self.threads)
         pieces = self.governor.plan(m)
         done = 0
-        for j, (parallel, steps) in enumerate(pieces):
+        for parallel, steps in pieces:
             self.fill_series(steps)
-            self.work.parallel[0] = parallel
-            t0 = time.perf_counter()
+            self.governor.apply(parallel)
             status, k, v, where, value = advance(
                 self.A, self.Q, self.layout, self.ends, self.end_series, self.scheme, self.work,
                 self.ports, self.dt, steps, self.t_start, self.n, sample_every,
@@ -377,8 +376,6 @@ class NetworkSolver:
             self.steps_total += k
             if status != codes.OK:
                 self.raise_failure(status, v, where, value)
-            self.governor.record(parallel, time.perf_counter() - t0, steps,
-                                 main=j == len(pieces) - 1)
             done += steps
 
     def raise_failure(self, status, v, where, value, *, in_step: bool = True):

@@ -16,6 +16,10 @@ import os
 import time
 
 from cosim.core.errors import InputError
+from cosim.numerics.governor import (
+    G_ALLOW, G_BLOCK, G_GOVERNED, G_MODE, G_ONE_NS, G_PAR_NS, G_PROBES, G_REGION_NS, G_REGIONS,
+    G_SERIAL_NS, G_STEPS_ONE, G_STEPS_PAR, G_SWITCHES, G_WORK_MAX_NS, G_WORK_NS, new_state,
+)
 
 _START = time.monotonic()       # about when this process started (cosim is imported early)
 
@@ -45,6 +49,40 @@ def idle_cores() -> float:
     return cores - max(0.0, load - own)
 
 
+def cpu_idle_seconds() -> float | None:
+    """The CPUs' idle time since boot [s], all CPUs summed (idle + waiting for I/O, from
+    ``/proc/stat``), or None where the system does not say."""
+    try:
+        with open("/proc/stat", "rb") as f:
+            fields = f.readline().split()
+        return (int(fields[4]) + int(fields[5])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None
+
+
+class IdleMeter:
+    """The cores the machine left idle over the last ``WINDOW`` seconds or more (the CPUs'
+    idle time over the wall time between two readings): what is idle now, where the load
+    average tells what was busy over the last minute."""
+
+    WINDOW = 0.05
+
+    def __init__(self):
+        self.last = (time.monotonic(), cpu_idle_seconds())
+        self.idle: float | None = None
+
+    def read(self) -> float | None:
+        """The idle cores over the last window (None: not known yet, or not on this system)."""
+        now, idle = time.monotonic(), cpu_idle_seconds()
+        t0, idle0 = self.last
+        if idle is None or idle0 is None:
+            return None
+        if now - t0 >= self.WINDOW:
+            self.idle = (idle - idle0) / (now - t0)
+            self.last = (now, idle)
+        return self.idle
+
+
 def max_threads() -> int:
     """numba's thread pool size (``NUMBA_NUM_THREADS``, default: the cores)."""
     import numba
@@ -66,93 +104,67 @@ def threads_for(cells: int, requested: int | str | None) -> int:
 
 
 class ThreadGovernor:
-    """Chooses, piece by piece of a run, whether a step's third phase runs on the vessel
-    blocks' threads or on one thread, from the wall time per step it measures in each mode.
+    """The Python side of the step-by-step governor of :mod:`cosim.numerics.governor`: its
+    state array (the solver's ``work.parallel``, read and written by the compiled loop), the
+    mode of a piece of steps and the counters.
 
-    A busy machine can make the parallel stage many times slower than one thread (every
-    parallel region waits for a descheduled thread), and the load average that ``auto`` reads
-    lags by a minute. So the solver measures instead. Every piece of steps is timed, and the
-    mode in use is compared with the other mode's last figure; the governor switches only on a
-    fresh figure. A short probe in the other mode (``PROBE_FRACTION`` of a piece, at least
-    ``PROBE_MIN_STEPS`` steps) runs before a piece when the other mode has no figure yet, when
-    its old figure looks better than the current one, or when ``gap`` pieces have passed since
-    the last probe. A probe that loses doubles ``gap`` (up to ``GAP_MAX``), so that a machine
-    that stays busy (or idle) costs a few tenths of a per cent in probes; a probe that wins by
-    ``MARGIN`` switches the mode at the next piece and resets ``gap``. The first call of each
-    mode only warms it up (the thread pool, the kernel) and gives no figure. The run starts on threads if
-    the cores look idle (:func:`idle_cores`), else on one thread. The numbers of a run do not
-    depend on any of this: both modes give the same state bit for bit.
+    :meth:`plan` gives the (mode, steps) sub-pieces of a piece: mode ``None`` lets the compiled
+    loop choose at every step (the default on several threads), ``True``/``False`` forces the
+    blocks' threads or one thread (tests). On one thread nothing is governed. Before each piece
+    the governor lets the loop probe the threads only if the machine's cores were idle enough
+    over the last tenth of a second (:class:`IdleMeter`: at least ``threads - 1.5`` idle cores
+    besides this process's own thread); where that is not known the probes alone decide. The
+    numbers of a run do not depend on the modes: both give the same state bit for bit.
     """
 
-    PROBE_FRACTION = 1 / 32
-    #: a fresh figure of the other mode must beat the current one by this share to switch: a
-    #: probe of a few steps is noisy, and a false switch onto threads on a busy machine costs a
-    #: whole piece at several times the one-thread time
-    MARGIN = 0.1
-    PROBE_MIN_STEPS = 4
-    GAP_START = 8
-    GAP_MAX = 128
-
-    def __init__(self, threads: int):
+    def __init__(self, threads: int, blocks: int | None = None):
         self.threads = threads
-        self.parallel = threads > 1 and idle_cores() >= threads - 0.5
-        self.rate: dict[bool, float | None] = {True: None, False: None}   # s per step
-        self.age: dict[bool, int] = {True: 0, False: 0}    # pieces since the last figure
-        self.warm: dict[bool, bool] = {True: False, False: False}
-        self.gap = self.GAP_START
-        self.since_probe = 0
-        self.steps = {True: 0, False: 0}
-        self.switches = 0
-        self.probes = 0
+        self.state = new_state(threads if blocks is None else blocks, threads)
+        self._governed = bool(self.state[G_GOVERNED])
+        self.idle = IdleMeter()
 
-    def plan(self, steps: int) -> list[tuple[bool, int]]:
-        """The (on threads?, steps) sub-pieces of the next piece of ``steps`` steps: probes or
-        warm-ups first, the main part (in the chosen mode) last."""
-        if self.threads <= 1:
-            return [(False, steps)]
-        warm_ups = [(mode, self.PROBE_MIN_STEPS) for mode in (self.parallel, not self.parallel)
-                    if not self.warm[mode]]
-        if warm_ups:
-            if steps <= sum(n for _, n in warm_ups):
-                return [(self.parallel, steps)]
-            return warm_ups + [(self.parallel, steps - sum(n for _, n in warm_ups))]
-        other = not self.parallel
-        mine, theirs = self.rate[self.parallel], self.rate[other]
-        if (theirs is not None and mine is not None and theirs < (1.0 - self.MARGIN) * mine
-                and self.age[other] <= 1):
-            self.parallel, other = other, self.parallel       # a fresh figure that wins
-            mine, theirs = theirs, mine
-            self.switches += 1
-            self.gap = self.GAP_START
-        due = (theirs is None or self.since_probe >= self.gap
-               or (mine is not None and theirs < mine))
-        probe = max(self.PROBE_MIN_STEPS, int(steps * self.PROBE_FRACTION))
-        if not due or steps < 2 * probe:
-            return [(self.parallel, steps)]
-        return [(other, probe), (self.parallel, steps - probe)]
+    @property
+    def parallel(self) -> bool:
+        """The mode of the next step."""
+        return bool(self.state[G_MODE])
 
-    def record(self, parallel: bool, seconds: float, steps: int, *, main: bool = True):
-        """The wall time of ``steps`` steps run in one mode: the main part of a piece, or a
-        probe / warm-up (``main=False``) before it."""
-        self.steps[parallel] += steps
-        for mode in (True, False):
-            self.age[mode] += 1
-        if not self.warm[parallel]:
-            self.warm[parallel] = True
-            return
-        self.rate[parallel] = seconds / steps
-        self.age[parallel] = 0
-        if main:
-            self.since_probe += 1
-            return
-        self.probes += 1
-        self.since_probe = 0
-        current = self.rate[not parallel]
-        if current is not None and self.rate[parallel] >= current:
-            self.gap = min(2 * self.gap, self.GAP_MAX)
+    def plan(self, steps: int) -> list[tuple[bool | None, int]]:
+        """The (mode, steps) sub-pieces of the next piece of ``steps`` steps."""
+        return [(None if self._governed else False, steps)]
+
+    def apply(self, mode: bool | None):
+        """Set the state for a sub-piece of mode ``mode`` (:meth:`plan`)."""
+        if mode is None:
+            self.state[G_GOVERNED] = 1 if self._governed else 0
+            idle = self.idle.read() if self._governed else None
+            self.state[G_ALLOW] = 1 if idle is None or idle >= self.threads - 1.5 else 0
+        else:
+            self.state[G_GOVERNED] = 0
+            self.state[G_MODE] = int(mode)
 
     def counters(self) -> dict:
-        total = self.steps[True] + self.steps[False]
-        return {"threads": self.threads,
-                "parallel_step_fraction": self.steps[True] / total if total else 0.0,
-                "thread_mode_switches": self.switches, "thread_probes": self.probes}
+        g = self.state
+        par, one = int(g[G_STEPS_PAR]), int(g[G_STEPS_ONE])
+        total = par + one
+        out = {"threads": self.threads,
+               "parallel_step_fraction": par / total if total else 0.0,
+               "thread_mode_switches": int(g[G_SWITCHES]), "thread_probes": int(g[G_PROBES])}
+        if g[G_REGIONS] > 0:
+            out["thread_timing_us"] = timing(g)
+        return out
+
+
+def timing(g) -> dict:
+    """What the parallel steps' clocks found, in us per step: the wall time of a parallel step
+    (``step``), of it outside the parallel regions (``serial``), inside them (``region``); the
+    blocks' work summed over blocks (``work``) and the slowest block's (``slowest``); the
+    region's start, stop and waits (``overhead`` = region - slowest) and the imbalance
+    (slowest - work / blocks); and the one-thread step (``one_thread_step``, when measured)."""
+    par, one = max(int(g[G_STEPS_PAR]), 1), int(g[G_STEPS_ONE])
+    nb = (len(g) - G_BLOCK) // 2
+    us = 1e-3 / par
+    work, slowest, region = g[G_WORK_NS] * us, g[G_WORK_MAX_NS] * us, g[G_REGION_NS] * us
+    return {"step": g[G_PAR_NS] * us, "serial": g[G_SERIAL_NS] * us, "region": region,
+            "work": work, "slowest": slowest, "overhead": region - slowest,
+            "imbalance": slowest - work / nb, "regions_per_step": g[G_REGIONS] / par,
+            "one_thread_step": g[G_ONE_NS] * 1e-3 / one if one else None}

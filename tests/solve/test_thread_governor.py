@@ -1,91 +1,133 @@
-"""The thread governor: a run on several threads drops to one thread as soon as the parallel
-stage is measured slower, probes the other mode briefly and rarely, and gives the same numbers
-whatever it chooses."""
+"""The thread governor (cosim.numerics.governor, driven from cosim.solve.threads): a run on
+several threads probes the threads before it uses them, drops to one thread within a step or a
+few when they are slower, probes again rarely (the probes' loss at most a few per cent of the
+run), and gives the same numbers whatever it chooses."""
 
 import numpy as np
 import pytest
 
+from cosim.numerics import governor as g
 from cosim.physics import Blood
 from cosim.solve.solver import NetworkSolver
 from cosim.solve import threads
-from cosim.solve.threads import ThreadGovernor, max_threads
+from cosim.solve.threads import IdleMeter, ThreadGovernor, max_threads
 
 from test_threads import _mixed_network
 
-
-@pytest.fixture(autouse=True)
-def idle_machine(monkeypatch):
-    """The governor's first mode reads the load average: an idle machine unless a test says."""
-    monkeypatch.setattr(threads, "idle_cores", lambda: 2.0)
+US = 1000        # ns
 
 
-def _drive(gov, seconds_per_step, pieces, steps=400):
-    """Run the governor over ``pieces`` pieces with a clock: seconds_per_step(parallel, i)."""
-    used = []
-    for i in range(pieces):
-        plan = gov.plan(steps)
-        for j, (parallel, n) in enumerate(plan):
-            gov.record(parallel, seconds_per_step(parallel, i) * n, n, main=j == len(plan) - 1)
-        used.append(plan)
-    return used
+def _drive(gov, cost, steps, one=None):
+    """Run the compiled governor over ``steps`` steps with a clock: ``cost(parallel, k)`` the
+    step's wall time [ns]; ``one(k)`` the one-thread time the blocks' CPU clocks would give on
+    a CPU-clock step (default: cost(False, k)). Returns the modes used and the total time."""
+    one = one or (lambda k: cost(False, k))
+    modes, total = [], 0
+    for k in range(steps):
+        parallel = bool(gov[g.G_MODE])
+        ns = int(cost(parallel, k))
+        if parallel and gov[g.G_CPU] == 1:
+            gov[g.G_STEP_REGION] = ns
+            gov[g.G_STEP_CPU] = int(one(k))
+        g.after_step(gov, ns, parallel)
+        modes.append(parallel)
+        total += ns
+    return np.array(modes), total
 
 
-def test_an_idle_machine_stays_on_threads_and_probes_less_and_less():
-    gov = ThreadGovernor(2)
-    used = _drive(gov, lambda par, i: 1.0 if par else 1.8, 600)
-    assert gov.parallel
-    probes = [i for i, plan in enumerate(used) if len(plan) > 1]
-    gaps = np.diff(probes[2:])
-    assert np.all(np.diff(gaps) >= 0) and gaps[-1] == ThreadGovernor.GAP_MAX
-    probe_steps = sum(plan[0][1] for plan in used if len(plan) > 1)
-    assert probe_steps < 0.01 * 600 * 400
+def test_an_idle_machine_probes_first_then_stays_on_threads():
+    gov = g.new_state(2, 2)
+    modes, _ = _drive(gov, lambda par, k: 300 * US if not par else 260 * US, 5000)
+    assert not modes[:g.FIRST_PROBE].any()           # no step on threads before a probe
+    assert modes[g.FIRST_PROBE:].all()
+    assert gov[g.G_SWITCHES] == 1 and gov[g.G_PROBES] == 1
 
 
-def test_a_busy_machine_drops_to_one_thread_within_a_piece_and_stays():
-    gov = ThreadGovernor(2)
-    # idle for 20 pieces, then another process takes a core: threads 10x slower, one thread 1.3x
-    cost = lambda par, i: (1.0 if par else 1.8) if i < 20 else (10.0 if par else 2.3)  # noqa: E731
-    used = _drive(gov, cost, 300)
-    main_mode = [plan[-1][0] for plan in used]
-    assert all(main_mode[5:20]) and not any(main_mode[22:])
-    # the whole busy part costs at most 10 % more than one thread would have
-    busy = sum(cost(par, i) * n for i, plan in enumerate(used) if i >= 20 for par, n in plan)
-    assert busy <= 1.10 * 2.3 * 400 * 280
+def test_noise_on_an_idle_machine_does_not_drop_the_threads():
+    """A parallel step 1.6 times the one-thread step every 40 steps (another process woke up
+    briefly) does not leave the threads."""
+    gov = g.new_state(2, 2)
+    cost = lambda par, k: 300 * US if not par else (480 if k % 40 == 0 else 260) * US  # noqa
+    modes, _ = _drive(gov, cost, 4000)
+    assert modes[g.FIRST_PROBE:].all()
 
 
-def test_a_stale_figure_is_probed_before_it_is_trusted():
-    """On one thread under load, the old (idle) figure of the threads looks better: the
-    governor probes it with a short piece instead of switching a whole piece to it."""
-    gov = ThreadGovernor(2)
-    cost = lambda par, i: (1.0 if par else 1.8) if i < 10 else (10.0 if par else 2.3)  # noqa: E731
-    used = _drive(gov, cost, 60)
-    for plan in used[12:]:
-        if plan[-1][0]:          # a whole piece on threads under load never happens
-            pytest.fail("switched back to threads on a stale figure")
-        assert len(plan) == 1 or plan[0][1] <= max(ThreadGovernor.PROBE_MIN_STEPS,
-                                                   400 * ThreadGovernor.PROBE_FRACTION)
+def test_a_busy_machine_from_the_start_costs_at_most_a_few_per_cent():
+    """Threads 40x slower than one thread (a parallel region waits a time slice): one probe
+    step at the start, then probes only within the probes' share of the run."""
+    for steps in (600, 3000):
+        gov = g.new_state(2, 2)
+        modes, total = _drive(gov, lambda par, k: 12000 * US if par else 330 * US, steps)
+        assert modes.sum() <= 1 + g.PROBE_SHARE * steps * 330 / 12000 + 1
+        assert total <= 1.10 * 330 * US * steps
 
 
-def test_a_busy_machine_at_the_start_starts_on_one_thread(monkeypatch):
-    monkeypatch.setattr(threads, "idle_cores", lambda: 0.6)
-    gov = ThreadGovernor(2)
-    used = _drive(gov, lambda par, i: 10.0 if par else 2.3, 50)
-    assert not any(plan[-1][0] for plan in used)
-    assert sum(n for plan in used for par, n in plan if par) < 0.01 * 50 * 400
+def test_a_load_that_starts_drops_the_threads_at_the_next_step_and_they_stay_off():
+    gov = g.new_state(2, 2)
+    cost = lambda par, k: (260 if par else 300) * US if k < 1000 else \
+        (12000 if par else 330) * US  # noqa: E731
+    modes, _ = _drive(gov, cost, 4000)
+    assert modes[g.FIRST_PROBE:1000].all()
+    assert not modes[1001:1001 + 10].any()
+    busy = sum(cost(par, k) for k, par in enumerate(modes) if k >= 1000)
+    assert busy <= 1.05 * 330 * US * 3000
+
+
+def test_a_small_steady_loss_drops_within_a_few_steps():
+    """Threads 10 % slower than the one-thread estimate the CPU clocks give: off within
+    1 / 0.1 steps of the first CPU-clock step."""
+    gov = g.new_state(2, 2)
+    cost = lambda par, k: (260 if par else 300) * US if k < 500 else \
+        (360 if par else 330) * US  # noqa: E731
+    modes, _ = _drive(gov, cost, 600)
+    first_off = 500 + int(np.argmin(modes[500:]))
+    assert first_off <= 500 + g.CPU_EVERY + 12
+
+
+def test_the_threads_come_back_when_the_load_goes():
+    gov = g.new_state(2, 2)
+    cost = lambda par, k: (12000 if par else 330) * US if k < 2000 else \
+        (260 if par else 300) * US  # noqa: E731
+    modes, _ = _drive(gov, cost, 40000)
+    assert modes[-1000:].all()
+
+
+def test_no_probe_while_the_machine_has_no_idle_core():
+    gov = g.new_state(2, 2)
+    gov[g.G_ALLOW] = 0
+    modes, _ = _drive(gov, lambda par, k: 12000 * US if par else 330 * US, 3000)
+    assert not modes.any()
+    gov[g.G_ALLOW] = 1
+    modes, _ = _drive(gov, lambda par, k: 260 * US if par else 300 * US, 3000)
+    assert modes[-100:].all()
+
+
+def test_the_idle_meter_reads_the_cpus_idle_time(monkeypatch):
+    clock = iter([0.0, 0.1, 0.12, 0.3])
+    idle = iter([10.0, 10.15, 10.16, 10.16])
+    monkeypatch.setattr(threads.time, "monotonic", lambda: next(clock))
+    monkeypatch.setattr(threads, "cpu_idle_seconds", lambda: next(idle))
+    meter = IdleMeter()
+    assert meter.read() == pytest.approx(1.5)      # 0.15 s idle in 0.1 s: 1.5 cores
+    assert meter.read() == pytest.approx(1.5)      # 20 ms later: too short, the last figure
+    assert meter.read() == pytest.approx(0.05)     # 0.01 s idle in 0.2 s: busy
+    assert threads.cpu_idle_seconds is not None
 
 
 def test_one_thread_is_never_governed():
-    gov = ThreadGovernor(1)
-    assert _drive(gov, lambda par, i: 1.0, 10) == [[(False, 400)]] * 10
+    gov = ThreadGovernor(1, 1)
+    assert gov.plan(400) == [(False, 400)]
+    modes, _ = _drive(gov.state, lambda par, k: 1000, 100)
+    assert not modes.any() and gov.counters()["parallel_step_fraction"] == 0.0
 
 
 @pytest.mark.skipif(max_threads() < 2, reason="needs two threads")
 def test_switching_modes_gives_the_one_thread_numbers_bit_for_bit(monkeypatch):
     one = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=1)
     two = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=2)
-    flips = iter([[(True, 7), (False, 13)], [(False, 3), (True, 17)]] * 20)
+    flips = iter([[(True, 7), (False, 13)], [(False, 3), (True, 17)], [(None, 20)]] * 20)
     monkeypatch.setattr(two.governor, "plan", lambda m: next(flips))
-    for _ in range(20):
+    for _ in range(30):
         one.advance(20)
         two.advance(20)
     np.testing.assert_array_equal(two.A, one.A)
@@ -93,20 +135,5 @@ def test_switching_modes_gives_the_one_thread_numbers_bit_for_bit(monkeypatch):
     np.testing.assert_array_equal(two.vol, one.vol)
     c = two.counters()
     assert 0 < c["parallel_step_fraction"] < 1
-
-
-def test_a_probe_must_win_by_the_margin_to_switch():
-    """A fresh figure of the other mode only a little better than the current one (a noisy
-    probe of a few steps) does not switch the mode; one better by more than MARGIN does."""
-    gov = ThreadGovernor(2)
-    gov.parallel = False
-    for mode in (False, True):                   # warm both modes up
-        gov.record(mode, 1.0, 4, main=False)
-    gov.record(False, 1.0, 100)                  # one thread: 10 ms per step
-    gov.record(True, 0.04 * (1 - ThreadGovernor.MARGIN / 2), 4, main=False)
-    gov.plan(100)
-    assert gov.parallel is False and gov.switches == 0
-    gov.record(False, 1.0, 100)
-    gov.record(True, 0.04 * (1 - 2 * ThreadGovernor.MARGIN), 4, main=False)
-    gov.plan(100)
-    assert gov.parallel is True and gov.switches == 1
+    t = c["thread_timing_us"]
+    assert t["regions_per_step"] == 2.0 and 0 < t["slowest"] <= t["region"] < t["step"]

@@ -1,0 +1,163 @@
+"""The thread governor inside the compiled loop: one thread or the vessel blocks' threads, chosen
+step by step from the wall time of each step.
+
+Two threads only pay on cores nobody else uses: on a busy machine every parallel region waits
+for a descheduled thread, and a step can take many times its one-thread time. The loop
+(:func:`cosim.numerics.stepper.advance`) reads the wall clock (:mod:`cosim.numerics.clock`,
+about 40 ns) at every step and calls :func:`after_step`, which sets the mode of the next step in
+``gov[G_MODE]``. All times are integer nanoseconds in the int64 array ``gov``
+(:func:`new_state`), which also holds what the measurement of a parallel step found (the serial
+part, the region's wall time, each block's work; :data:`G_SERIAL_NS` ...).
+
+The rules, with ``E1`` the one-thread step time (an exponential mean, weight 1/8, of the
+one-thread steps, refreshed in parallel mode every ``CPU_EVERY`` steps by the estimate "wall
+time outside the parallel regions + the blocks' CPU times", which a descheduled thread does not
+inflate):
+
+* a run starts on one thread and probes the threads after ``FIRST_PROBE`` steps (the load
+  average lags by a minute: the mode is measured, not guessed);
+* a probe runs ``PROBE_STEPS`` steps on threads: the first (the threads' wake-up) only has to
+  stay below ``ABORT`` E1, the others must average below (1 - ``MARGIN``) E1; the probe stops
+  as soon as it can no longer win. A probe that wins keeps the threads; one that loses returns
+  to one thread and doubles the gap to the next probe (``GAP_START`` .. ``GAP_MAX`` steps);
+  and no probe starts while the probes' loss (their time beyond E1) exceeds ``PROBE_SHARE`` of
+  the run's time, nor while the Python side finds no idle core (``gov[G_ALLOW]``: the idle
+  time of the machine's CPUs over the last tenth of a second, :mod:`cosim.solve.threads`): a
+  probe on a busy machine waits for a descheduled thread, a scheduler time slice (measured: 5
+  to 15 ms for a step of 0.3 ms);
+* on threads, the excess ``S = max(0, S + t_step - E1)`` is summed (a CUSUM), and the step
+  after ``S`` exceeds ``DROP`` E1 runs on one thread: a step descheduled for more than its own
+  time drops at once, a small steady loss within a few steps, noise on an idle machine
+  (where a parallel step is below E1) never.
+
+The numbers of a run do not depend on any of this: both modes give the same state bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.core.jit import njit
+
+G_MODE = 0          # 1: the next step runs on the blocks' threads, 0: on one thread
+G_GOVERNED = 1      # 1: after_step chooses the mode, 0: the mode is set from outside
+G_EST1 = 2          # E1: one-thread step time [ns] (0: not measured yet)
+G_ESTP = 3          # a parallel step's time [ns] (exponential mean)
+G_CUSUM = 4         # the excess of parallel steps over E1 [ns]
+G_NEXT = 5          # one-thread steps until the next probe
+G_GAP = 6           # the gap between probes [steps]
+G_PROBE = 7         # steps left in the running probe (0: none)
+G_PACC = 8          # the probe's measured time so far [ns]
+G_PN = 9            # the probe's measured steps so far
+G_SWITCHES = 10     # mode changes to one thread (drops) and to threads (won probes)
+G_PROBES = 11       # probes started
+G_STEPS_PAR = 12    # steps run on threads
+G_STEPS_ONE = 13    # steps run on one thread
+G_RUN_NS = 14       # wall time of all steps [ns]
+G_LOSS_NS = 15      # the probes' time beyond E1 [ns]
+G_SERIAL_NS = 16    # wall time of parallel steps outside their parallel regions [ns]
+G_REGION_NS = 17    # wall time of the parallel regions (from the calling thread) [ns]
+G_WORK_NS = 18      # the blocks' work in the regions, summed over blocks [ns] (wall)
+G_WORK_MAX_NS = 19  # the slowest block's work, summed over regions [ns] (wall)
+G_REGIONS = 20      # parallel regions run
+G_CPU = 21          # 1: this step's blocks read their CPU clock
+G_SINCE_CPU = 22    # parallel steps since the last CPU-clock step
+G_STEP_REGION = 23  # this step's regions' wall time [ns]
+G_STEP_CPU = 24     # this step's blocks' CPU time [ns]
+G_ONE_NS = 25       # wall time of the one-thread steps [ns]
+G_PAR_NS = 26       # wall time of the parallel steps [ns]
+G_ALLOW = 27        # 1: probes may start (the Python side saw an idle core), 0: not now
+G_BLOCK = 32        # G_BLOCK + b: block b's wall work in the region [ns]; then + nb: CPU
+
+FIRST_PROBE = 4
+PROBE_STEPS = 6
+ABORT = 3.0
+MARGIN = 0.03
+DROP = 1.0
+GAP_START = 16
+GAP_MAX = 8192
+PROBE_SHARE = 0.02
+CPU_EVERY = 16
+
+
+def new_state(blocks: int, threads: int) -> np.ndarray:
+    """A governor's state for ``blocks`` vessel blocks: governed when there are several
+    threads, starting on one thread."""
+    gov = np.zeros(G_BLOCK + 2 * max(blocks, 1), dtype=np.int64)
+    gov[G_GOVERNED] = 1 if threads > 1 and blocks > 1 else 0
+    gov[G_NEXT] = FIRST_PROBE
+    gov[G_GAP] = GAP_START
+    gov[G_ALLOW] = 1
+    return gov
+
+
+@njit(cache=True)
+def _lose(gov):
+    gov[G_MODE] = 0
+    gov[G_PROBE] = 0
+    gov[G_GAP] = min(2 * gov[G_GAP], GAP_MAX)
+    gov[G_NEXT] = gov[G_GAP]
+
+
+@njit(cache=True)
+def after_step(gov, ns, parallel):
+    """Account one step of ``ns`` nanoseconds run on threads (``parallel``) or on one thread,
+    and set the mode of the next step (``gov[G_MODE]``) by the rules of the module doc."""
+    gov[G_RUN_NS] += ns
+    if parallel:
+        gov[G_STEPS_PAR] += 1
+        gov[G_PAR_NS] += ns
+        gov[G_SERIAL_NS] += ns - gov[G_STEP_REGION]
+        if gov[G_CPU] == 1:       # the one-thread estimate from this step's CPU times
+            gov[G_EST1] = ns - gov[G_STEP_REGION] + gov[G_STEP_CPU]
+        gov[G_CPU] = 0
+    else:
+        gov[G_STEPS_ONE] += 1
+        gov[G_ONE_NS] += ns
+    gov[G_STEP_REGION] = 0
+    gov[G_STEP_CPU] = 0
+    if gov[G_GOVERNED] == 0:
+        return
+    e1 = gov[G_EST1]
+    if not parallel:
+        gov[G_EST1] = ns if e1 == 0 else e1 + (ns - e1) // 8
+        gov[G_NEXT] -= 1
+        if gov[G_NEXT] <= 0 and gov[G_ALLOW] == 1 \
+                and gov[G_LOSS_NS] <= PROBE_SHARE * gov[G_RUN_NS]:
+            gov[G_MODE] = 1
+            gov[G_PROBE] = PROBE_STEPS
+            gov[G_PACC] = 0
+            gov[G_PN] = -1
+            gov[G_PROBES] += 1
+        return
+    if gov[G_PROBE] > 0:
+        gov[G_LOSS_NS] += max(0, ns - e1)
+        gov[G_PROBE] -= 1
+        if gov[G_PN] < 0:              # the threads' wake-up: checked, not measured
+            gov[G_PN] = 0
+            if ns > ABORT * e1:
+                _lose(gov)
+            return
+        gov[G_PACC] += ns
+        gov[G_PN] += 1
+        if gov[G_PACC] > (1.0 - MARGIN) * e1 * (PROBE_STEPS - 1):
+            _lose(gov)                 # it can no longer win
+        elif gov[G_PROBE] == 0:        # won: stay on threads
+            gov[G_ESTP] = gov[G_PACC] // gov[G_PN]
+            gov[G_CUSUM] = 0
+            gov[G_GAP] = GAP_START
+            gov[G_SWITCHES] += 1
+            gov[G_SINCE_CPU] = 0
+        return
+    gov[G_ESTP] += (ns - gov[G_ESTP]) // 8
+    gov[G_CUSUM] = max(0, gov[G_CUSUM] + ns - e1)
+    if gov[G_CUSUM] > DROP * e1:
+        gov[G_MODE] = 0
+        gov[G_CUSUM] = 0
+        gov[G_SWITCHES] += 1
+        gov[G_NEXT] = gov[G_GAP]
+        return
+    gov[G_SINCE_CPU] += 1
+    if gov[G_SINCE_CPU] >= CPU_EVERY:
+        gov[G_SINCE_CPU] = 0
+        gov[G_CPU] = 1

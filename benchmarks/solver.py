@@ -144,6 +144,7 @@ def phase_profile(path: Path, reps: int = 100, windows: int = 40) -> dict[str, f
     from cosim.io import loader
     s = loader.load(path).solver(threads=max_threads())
     s.advance(200)
+    s.governor.apply(False)         # port_ends solves every component's interface
     s.fill_series(1)
     A, Q, lay, ends, sch, work, ports = s.A, s.Q, s.layout, s.ends, s.scheme, s.work, s.ports
     first, second = s.end_series[:, 0], s.end_series[:, 1]
@@ -205,6 +206,38 @@ def threads_under_load(path: Path, steps: int, piece: int = 100) -> tuple[float,
     return per_step[1], per_step[2], fraction
 
 
+def thread_timing(path: Path, outlets: str | None = None, steps: int = 200,
+                  windows: int = 10) -> dict[str, float]:
+    """Where a parallel step's wall time goes (Amdahl), every step on the blocks' threads:
+    the serial part outside the parallel regions, the regions' wall time, the blocks' work
+    (summed, and the slowest block's), the regions' start, stop and waits (region - slowest)
+    and the imbalance, in s per step (:func:`cosim.solve.threads.timing`), from the least
+    disturbed of ``windows`` runs of ``steps`` steps (the lowest step time); and the one-thread
+    step of the same network (``one_thread_step``, best of as many runs). ``outlets``: the
+    scenario's default (FMU ends) or ``"native"``."""
+    from cosim.io import loader
+    from cosim.solve.threads import timing
+    one = loader.load(path).solver(outlets, threads=1)
+    one.advance(20)
+    one_best = seconds_per_step(one, steps, windows)
+    s = loader.load(path).solver(outlets, threads=max_threads())
+    s.governor.plan = lambda m: [(True, m)]
+    s.advance(20)
+    best = None
+    for _ in range(windows):
+        before = s.governor.state.copy()
+        s.advance(steps)
+        delta = s.governor.state - before
+        t = timing(delta)
+        if best is None or t["step"] < best["step"]:
+            best = t
+    out = {k: v * 1e-6 for k, v in best.items() if k not in ("one_thread_step",
+                                                            "regions_per_step")}
+    out["regions_per_step"] = best["regions_per_step"]
+    out["one_thread_step"] = one_best
+    return out
+
+
 def local_time_stepping_gain(path: Path, steps: int = 2000) -> tuple[float, float]:
     """What local time stepping could save on a network, from its state after ``steps``
     steps: the ratio of cell-steps with one global step to those with each vessel at its own
@@ -247,6 +280,15 @@ def main(quick: bool = False) -> int:
     figure("openbf_adan56_threads_speedup", one / many, "x", ".2f", scaled=False)
     for name, seconds in phase_profile(models / "adan56" / "adan56.yaml").items():
         figure(f"openbf_adan56_stage_{name}", seconds * 1e6, "us", ".1f")
+    if max_threads() >= 2:
+        for outlets in (None, "native"):
+            label = "fmu" if outlets is None else outlets
+            t = thread_timing(models / "adan56" / "adan56.yaml", outlets)
+            for name, value in t.items():
+                if name == "regions_per_step":
+                    continue
+                figure(f"openbf_adan56_{label}_parallel_step_{name}", value * 1e6, "us", ".1f",
+                       scaled=False)
     if max_threads() >= 2:
         one, two, fraction = threads_under_load(models / "adan56" / "adan56.yaml",
                                                 600 if quick else 3000)

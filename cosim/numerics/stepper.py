@@ -15,8 +15,10 @@ A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 3. every vessel's face fluxes and right-hand side, independently, with the stage update of its
    cells: on one thread, or as blocks of vessels on numba's threads (:func:`stage_threads`).
 
-Phase 1 and the ends joined to 0-D components (ports: an FMU instance is called from one
-thread only) run on one thread (:func:`port_ends`); the other ends and the junctions
+Phase 1 and the ends joined to 0-D components (ports) run on one thread (:func:`port_ends`),
+except, on threads, the second stage's interface solves of the one-port components: each runs
+in the block of its port's vessel (:func:`stage_threads`; FMI allows different instances on
+different threads, one instance is called from one thread at a time); the other ends and the junctions
 (:func:`local_ends`) depend on the edge states alone, so each vessel block finds the end states
 of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A junction
 whose vessels lie in two blocks is solved in both, from the same edge states by the same code:
@@ -85,8 +87,9 @@ def vessel_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
 @njit(cache=True)
 def port_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
     """Phase 1 and the ends joined to components: edge states of every vessel, then the state
-    at every port end, with the components' interface solve at the second stage; the other
-    ends are :func:`local_ends`. On one thread (FMU instances are not thread-safe).
+    at every port end, with the components' interface solve at the second stage (on threads,
+    ``work.parallel[0]``, that of the components of several ports only: the one-port ones are
+    solved in the blocks, :func:`stage_threads`); the other ends are :func:`local_ends`.
 
     Arguments and result as :func:`vessel_ends`.
     """
@@ -155,21 +158,37 @@ def port_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
         x = port_input(kind, side, a, u, law[v], A0[i], K[i], P0[i])
         ports.end_num[e, NUM_X1 if tau == 0.0 else NUM_X2] = x
     if tau > 0.0 and not lagged and not external:
+        in_blocks = work.parallel[0] != 0 and work.blocks.shape[0] > 2
         for c in range(ports.comp_version.shape[0]):
-            st, it = solve_interface(c, ports, t_n, tau, off, law, A0, K, P0, rho, ends.kind,
-                                     ends.par, ends.st, eA, eU, endA, endU)
-            ports.comp_count[c, CNT_ITER] += it
-            if it > ports.comp_count[c, CNT_MAX_ITER]:
-                ports.comp_count[c, CNT_MAX_ITER] = it
+            if in_blocks and ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+                continue        # solved in its vessel's block (stage_threads)
+            st, v, where = interface(c, ports, t_n, tau, lay, ends, work)
             if st != OK:
-                e = ports.comp_end[ports.comp_ptr[c]]
-                if st == FAIL_NEWTON:
-                    e = ports.fail[3]
-                    return FAIL_NEWTON, e // 2, e % 2, rate
-                if st == FAIL_COUPLING:
-                    e = ports.fail[3]       # the end that moved most (ports.solve_interface)
-                return st, e // 2, c, rate
+                return st, v, where, rate
     return OK, -1, -1, rate
+
+
+@njit(cache=True)
+def interface(c, ports, t_n, tau, lay, ends, work):
+    """The second-stage interface solve of component c (:func:`cosim.numerics.ports.
+    solve_interface`) with its iterations counted; returns (status, vessel, where) as
+    :func:`port_ends` reports a failure: an end's Newton failure names the end's vessel and
+    side, any other the vessel of the component's first port and the component's index."""
+    st, it = solve_interface(c, ports, t_n, tau, lay.off, lay.law, lay.A0, lay.K, lay.P0,
+                             lay.rho, ends.kind, ends.par, ends.st, work.eA, work.eU, work.endA,
+                             work.endU)
+    ports.comp_count[c, CNT_ITER] += it
+    if it > ports.comp_count[c, CNT_MAX_ITER]:
+        ports.comp_count[c, CNT_MAX_ITER] = it
+    if st == OK:
+        return OK, -1, -1
+    e = ports.comp_end[ports.comp_ptr[c]]
+    if st == FAIL_NEWTON:
+        e = ports.fail[3]
+        return FAIL_NEWTON, e // 2, e % 2
+    if st == FAIL_COUPLING:
+        e = ports.fail[3]       # the end that moved most (ports.solve_interface)
+    return st, e // 2, c
 
 
 @njit(cache=True)
@@ -359,17 +378,25 @@ def stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt, second, v0, v1, b
 
 
 @njit(cache=True, parallel=True)
-def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, dt, second):
-    """:func:`local_ends` then :func:`stage_block` over the vessel blocks ``work.blocks`` on
-    numba's threads (one block per thread); the failure one thread would meet first is
-    reported: an end or junction failure (the lowest rank) before any failure of phase 3, and
-    of those the first block's (in vessel order). The blocks' counters are added to
+def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, dt, second,
+                  ports, t_n, iface):
+    """Over the vessel blocks ``work.blocks`` on numba's threads (one block per thread): with
+    ``iface`` (the second stage of the implicit interface), the interface solves of the
+    one-port components whose port lies in the block's vessels (:func:`interface`: different
+    FMU instances, which FMI allows on different threads; a component of several ports, whose
+    joint solve shares scratch, is solved before, in :func:`port_ends`); then
+    :func:`local_ends` and :func:`stage_block`. The failure one thread would meet first is
+    reported: an interface failure (lowest component) before an end or junction failure (the
+    lowest rank) before any failure of phase 3, and of those the first block's (in vessel
+    order). (Two components that fail in the same step in two blocks share ``ports.fail``:
+    the message may then name the other's end.) The blocks' counters are added to
     ``work.diag`` (integers: the sums are exact in any order)."""
     blocks = work.blocks
     out = work.block_out
     nb = blocks.shape[0] - 1
     gov = work.parallel
     timed = gov.shape[0] >= G_BLOCK + 2 * nb
+    ncomp = ports.comp_version.shape[0]
     cpu = timed and gov[G_CPU] == 1
     for b in prange(nb):
         w0 = wall_ns() if timed else 0
@@ -377,8 +404,24 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
         cnt = work.block_diag[b]
         for d in range(cnt.shape[0]):
             cnt[d] = 0.0
-        st, v, where, rank = local_ends(lay, ends, values, tau, work, blocks[b], blocks[b + 1],
-                                        b, cnt, False)
+        st = OK
+        v = -1
+        where = -1
+        rank = -1
+        if iface:
+            for c in range(ncomp):
+                p0 = ports.comp_ptr[c]
+                if ports.comp_ptr[c + 1] - p0 == 1 \
+                        and blocks[b] <= ports.comp_end[p0] // 2 < blocks[b + 1]:
+                    st, v, where = interface(c, ports, t_n, tau, lay, ends, work)
+                    if st != OK:
+                        rank = c
+                        break
+        if st == OK:
+            st, v, where, rank = local_ends(lay, ends, values, tau, work, blocks[b],
+                                            blocks[b + 1], b, cnt, False)
+            if st != OK and rank >= 0:
+                rank += ncomp
         rate = 0.0
         if st == OK:
             st, v, where, rate = stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt,
@@ -421,12 +464,13 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
 
 
 @njit(cache=True)
-def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second):
+def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second, ports, t_n):
     """A stage over the whole network after :func:`port_ends`: the other ends
     (:func:`local_ends`), then phase 3 and the update (:func:`stage_block`), on one thread or
     on the vessel blocks' threads (``work.parallel[0]``, set between calls; the numbers are the
-    same either way). ``values``, ``tau``: as :func:`vessel_ends`. Returns (status, vessel,
-    where, rate of the fast vessels [1/s])."""
+    same either way; on threads the one-port components' interface solves of the second stage
+    run in the blocks, see :func:`port_ends`). ``values``, ``tau``, ``t_n``: as
+    :func:`vessel_ends`. Returns (status, vessel, where, rate of the fast vessels [1/s])."""
     if work.blocks.shape[0] <= 2 or work.parallel[0] == 0:
         nv = lay.off.shape[0] - 1
         st, v, where, _ = local_ends(lay, ends, values, tau, work, 0, nv, 0, work.diag, True)
@@ -435,8 +479,9 @@ def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second):
         return stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter, dt, second, 0,
                            nv, 0)
     r0 = wall_ns()
+    iface = tau > 0.0 and ports.mode[0] != MODE_LAGGED and ports.mode[1] == 0
     st, v, where, rate = stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order,
-                                       sch.limiter, dt, second)
+                                       sch.limiter, dt, second, ports, t_n, iface)
     gov = work.parallel
     if gov.shape[0] > G_BLOCK:
         r = wall_ns() - r0
@@ -446,7 +491,7 @@ def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second):
     return st, v, where, rate
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0, sample_every,
             sample_offset, plan, samples, comp_samples):
     """Advance (A, Q) in place by n_steps steps of size dt, from t = t_start + n0 dt.
@@ -463,6 +508,8 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
     area leaves its tube law's range, NaN otherwise. ``samples[:(sample_offset + steps taken)
     // sample_every]`` are written (a failure while sampling leaves that step's sample out: its state is kept
     for the error message, but the step is not counted).
+    Runs without the GIL (``nogil``): an FMU called from a block's thread may call its logger,
+    a Python callback, which then takes the GIL.
     """
     nc = A.shape[0]
     ne = ends.kind.shape[0]
@@ -489,7 +536,8 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
                                        ports)
         if st != OK:
             return st, k, v, where, math.nan
-        st, v, where, r3 = stage(A, Q, A, Q, lay, ends, series[:, k], 0.0, work, sch, dt, False)
+        st, v, where, r3 = stage(A, Q, A, Q, lay, ends, series[:, k], 0.0, work, sch, dt, False,
+                                 ports, t_n)
         if st != OK:
             return st, k, v, where, math.nan
         courant = dt * max(rate, r3)
@@ -505,7 +553,7 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
             if st != OK:
                 return st, k, v, where, math.nan
             st, v, where, _ = stage(A, Q, A1, Q1, lay, ends, series[:, k + 1], dt, work, sch,
-                                    dt, True)
+                                    dt, True, ports, t_n)
             if st != OK:
                 return st, k, v, where, math.nan
             for e in range(ne):

@@ -141,3 +141,31 @@ def test_thread_counts(monkeypatch):
     for bad in (0, -1, max_threads() + 1, 1.5, "two", True):
         with pytest.raises(InputError, match="threads"):
             threads_for(500, bad)
+
+
+@pytest.mark.skipif(max_threads() < 2, reason="needs two of numba's threads")
+def test_fmu_outlets_solved_in_the_blocks_give_the_one_thread_numbers_bit_for_bit():
+    """adan56 with its 31 RCR outlets as FMUs: on threads every one-port component's interface
+    solve runs in the block of its vessel (both blocks hold outlets), the numbers and the
+    components' counters are those of one thread."""
+    from cosim.core import resources
+    from cosim.io import loader
+    path = resources.scenarios() / "openbf" / "boileau2015" / "adan56" / "adan56.yaml"
+    runs = []
+    for n_threads, mode in ((1, False), (2, True)):
+        s = loader.load(path).solver(threads=n_threads)
+        s.governor.plan = lambda m, mode=mode: [(mode, m)]
+        s.advance(150)
+        runs.append(s)
+    one, two = runs
+    outlet_vessels = {int(two.ports.comp_end[two.ports.comp_ptr[c]]) // 2
+                      for c in range(len(two.ports.comp_ptr) - 1)
+                      if two.ports.comp_ptr[c + 1] - two.ports.comp_ptr[c] == 1}
+    blocks = two.work.blocks
+    assert len(outlet_vessels) >= 27
+    assert all(any(blocks[b] <= v < blocks[b + 1] for v in outlet_vessels) for b in (0, 1))
+    assert two.counters()["parallel_step_fraction"] == 1.0
+    for name in ("A", "Q", "vol", "diag", "endA", "endU"):
+        np.testing.assert_array_equal(getattr(two, name), getattr(one, name))
+    np.testing.assert_array_equal(two.coupling.sample_now(), one.coupling.sample_now())
+    assert two.coupling.counters() == one.coupling.counters()

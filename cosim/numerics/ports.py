@@ -863,32 +863,42 @@ def commit_components(ports, t, dt, order):
     are not read but predicted, exactly for an affine response: y = y_k + J (x - x_k) from its
     one trial (x_k, y_k) (module doc). Returns the status."""
     for c in range(ports.comp_version.shape[0]):
-        p0 = ports.comp_ptr[c]
-        n = ports.comp_ptr[c + 1] - p0
-        for p in range(p0, p0 + n):
-            num = ports.end_num[ports.comp_end[p]]
-            num[NUM_X_TRIAL] = num[NUM_X1] if order == 1 else 0.5 * (num[NUM_X1] + num[NUM_X2])
-        predict = ports.comp_jinfo[c, JI_PREDICT] == 1.0
-        ports.comp_jinfo[c, JI_PREDICT] = 0.0
-        st = _step_with(ports, c, t, dt, NUM_X_TRIAL, not predict)
+        st = commit_component(ports, c, t, dt, order)
         if st != OK:
             return st
-        if predict:
-            J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
-            for i in range(n):
-                numi = ports.end_num[ports.comp_end[p0 + i]]
-                y = numi[NUM_Y_PREV]
-                for j in range(n):
-                    num = ports.end_num[ports.comp_end[p0 + j]]
-                    y += J[i * n + j] * (num[NUM_X_TRIAL] - num[NUM_X_PREV])
-                numi[NUM_Y_TRIAL] = y
-        ports.comp_count[c, CNT_STEPS] += 1
-        st = volumes_moved(ports, c)
-        if st != OK:
-            return st
-        st = reference_from_outputs(ports, c)
-        if st != OK:
-            return st
+    return OK
+
+
+@njit(cache=True)
+def commit_component(ports, c, t, dt, order):
+    """:func:`commit_components` for component c alone (components of one port may be
+    committed on different threads: they touch only their own rows). Returns the status."""
+    p0 = ports.comp_ptr[c]
+    n = ports.comp_ptr[c + 1] - p0
+    for p in range(p0, p0 + n):
+        num = ports.end_num[ports.comp_end[p]]
+        num[NUM_X_TRIAL] = num[NUM_X1] if order == 1 else 0.5 * (num[NUM_X1] + num[NUM_X2])
+    predict = ports.comp_jinfo[c, JI_PREDICT] == 1.0
+    ports.comp_jinfo[c, JI_PREDICT] = 0.0
+    st = _step_with(ports, c, t, dt, NUM_X_TRIAL, not predict)
+    if st != OK:
+        return st
+    if predict:
+        J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
+        for i in range(n):
+            numi = ports.end_num[ports.comp_end[p0 + i]]
+            y = numi[NUM_Y_PREV]
+            for j in range(n):
+                num = ports.end_num[ports.comp_end[p0 + j]]
+                y += J[i * n + j] * (num[NUM_X_TRIAL] - num[NUM_X_PREV])
+            numi[NUM_Y_TRIAL] = y
+    ports.comp_count[c, CNT_STEPS] += 1
+    st = volumes_moved(ports, c)
+    if st != OK:
+        return st
+    st = reference_from_outputs(ports, c)
+    if st != OK:
+        return st
     return OK
 
 

@@ -28,7 +28,8 @@ same bit for bit.
 Time-dependent end data are passed as values at the step times of the chunk
 (``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. Ends
 coupled to 0-D components (FMUs) exchange with them in the same phase
-(:mod:`cosim.numerics.ports`), and the components step after the vessels' update. The loop stops
+(:mod:`cosim.numerics.ports`), and the components step after the vessels' update (on threads,
+the one-port components in their vessels' blocks, :func:`commit`). The loop stops
 at the first failure and returns its status and place; the state then holds the last good step.
 The CFL condition ``dt max(|u| + sqrt(3) gamma)/dx <= cfl_limit`` is checked at every step
 before the update.
@@ -55,7 +56,8 @@ from cosim.numerics.governor import (
 )
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.ports import (
-    CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_components, current_response,
+    CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_component, commit_components,
+    current_response,
     gather_inputs, port_input, port_volume_correction, sample_components, solve_interface,
 )
 from cosim.numerics.kinetic import (
@@ -377,6 +379,100 @@ def stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt, second, v0, v1, b
     return OK, -1, -1, rate
 
 
+@njit(cache=True)
+def block_times(gov, nb, cpu):
+    """After a parallel region: the blocks' wall work (and CPU time, with ``cpu``) of it,
+    ``gov[G_BLOCK + b]`` (``gov[G_BLOCK + nb + b]``), into the governor's sums."""
+    most = 0
+    for b in range(nb):
+        gov[G_WORK_NS] += gov[G_BLOCK + b]
+        most = max(most, gov[G_BLOCK + b])
+        if cpu:
+            gov[G_STEP_CPU] += gov[G_BLOCK + nb + b]
+    gov[G_WORK_MAX_NS] += most
+
+
+@njit(cache=True)
+def region_time(gov, r0):
+    """After a parallel region started at wall time ``r0`` [ns]: its wall time into the
+    governor's sums."""
+    if gov.shape[0] > G_BLOCK:
+        r = wall_ns() - r0
+        gov[G_STEP_REGION] += r
+        gov[G_REGION_NS] += r
+        gov[G_REGIONS] += 1
+
+
+@njit(cache=True, parallel=True)
+def commit_threads(ports, t, dt, order, work):
+    """:func:`cosim.numerics.ports.commit_component` of every one-port component, each in the
+    block of its port's vessel, on numba's threads; the lowest failing component's status
+    into ``work.block_out[b, 0:2]`` (status, component; -1: none) of each block."""
+    blocks = work.blocks
+    out = work.block_out
+    nb = blocks.shape[0] - 1
+    gov = work.parallel
+    timed = gov.shape[0] >= G_BLOCK + 2 * nb
+    cpu = timed and gov[G_CPU] == 1
+    ncomp = ports.comp_version.shape[0]
+    for b in prange(nb):
+        w0 = wall_ns() if timed else 0
+        c0 = thread_cpu_ns() if cpu else 0
+        status = OK
+        first = -1
+        for c in range(ncomp):
+            p0 = ports.comp_ptr[c]
+            if ports.comp_ptr[c + 1] - p0 == 1 \
+                    and blocks[b] <= ports.comp_end[p0] // 2 < blocks[b + 1]:
+                st = commit_component(ports, c, t, dt, order)
+                if st != OK:
+                    status = st
+                    first = c
+                    break
+        out[b, 0] = status
+        out[b, 1] = first
+        if cpu:
+            gov[G_BLOCK + nb + b] = thread_cpu_ns() - c0
+        if timed:
+            gov[G_BLOCK + b] = wall_ns() - w0
+    if timed:
+        block_times(gov, nb, cpu)
+
+
+@njit(cache=True)
+def commit(ports, t, dt, order, work):
+    """Step every component over the step (:func:`cosim.numerics.ports.commit_components`):
+    on threads (``work.parallel[0]``) the components of several ports first, in order, on
+    this thread, then the one-port ones in their vessels' blocks (:func:`commit_threads`).
+    Returns the status; on a failure ``ports.fail[0]`` is the failing component (the lowest of
+    the blocks'; two components that fail in the same step in two blocks share the rest of
+    ``ports.fail``)."""
+    nb = work.blocks.shape[0] - 1
+    ncomp = ports.comp_version.shape[0]
+    single = 0
+    for c in range(ncomp):
+        single += ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1
+    if nb < 2 or work.parallel[0] == 0 or single < 2:
+        return commit_components(ports, t, dt, order)
+    for c in range(ncomp):
+        if ports.comp_ptr[c + 1] - ports.comp_ptr[c] != 1:
+            st = commit_component(ports, c, t, dt, order)
+            if st != OK:
+                return st
+    r0 = wall_ns()
+    commit_threads(ports, t, dt, order, work)
+    region_time(work.parallel, r0)
+    first = -1
+    status = OK
+    for b in range(nb):
+        if work.block_out[b, 0] != OK and (first < 0 or work.block_out[b, 1] < first):
+            first = int(work.block_out[b, 1])
+            status = int(work.block_out[b, 0])
+    if first >= 0:
+        ports.fail[0] = first
+    return status
+
+
 @njit(cache=True, parallel=True)
 def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, dt, second,
                   ports, t_n, iface):
@@ -436,13 +532,7 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
         if timed:
             gov[G_BLOCK + b] = wall_ns() - w0
     if timed:
-        most = 0
-        for b in range(nb):
-            gov[G_WORK_NS] += gov[G_BLOCK + b]
-            most = max(most, gov[G_BLOCK + b])
-            if cpu:
-                gov[G_STEP_CPU] += gov[G_BLOCK + nb + b]
-        gov[G_WORK_MAX_NS] += most
+        block_times(gov, nb, cpu)
     diag = work.diag
     for b in range(nb):
         diag[DIAG_NEWTON] += work.block_diag[b, DIAG_NEWTON]
@@ -482,12 +572,7 @@ def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second, ports, 
     iface = tau > 0.0 and ports.mode[0] != MODE_LAGGED and ports.mode[1] == 0
     st, v, where, rate = stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order,
                                        sch.limiter, dt, second, ports, t_n, iface)
-    gov = work.parallel
-    if gov.shape[0] > G_BLOCK:
-        r = wall_ns() - r0
-        gov[G_STEP_REGION] += r
-        gov[G_REGION_NS] += r
-        gov[G_REGIONS] += 1
+    region_time(work.parallel, r0)
     return st, v, where, rate
 
 
@@ -568,7 +653,7 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
                             and math.isfinite(Q1[i])):
                         return FAIL_AREA, k, vv, i - off[vv], A1[i]
         if not external:
-            st = commit_components(ports, t_n, dt, sch.order)
+            st = commit(ports, t_n, dt, sch.order, work)
             if st != OK:
                 c = ports.fail[0]
                 return st, k, ports.comp_end[ports.comp_ptr[c]] // 2, c, math.nan

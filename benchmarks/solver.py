@@ -103,15 +103,19 @@ def to_periodic_state(path: Path) -> tuple[float, int, int]:
 
 def threads_speedup(path: Path, steps: int, repeats: int) -> tuple[float, float, int]:
     """Wall time per step [s] of a scenario's network on one thread and on all of numba's
-    threads (same steps from the same warm start), and that thread count."""
+    threads (governed, :mod:`cosim.numerics.governor`; same steps from the same warm start),
+    the best of ``repeats`` runs of ``steps`` steps each, the two solvers' runs in alternation
+    (both see the same load of the minute); and that thread count."""
     from cosim.io import loader
-    from cosim.solve.threads import max_threads
-    per_step = {}
-    for threads in (1, max_threads()):
-        solver = loader.load(path).solver(threads=threads)
-        solver.advance(10)                          # compile / load, start the FMUs
-        per_step[threads] = seconds_per_step(solver, steps, repeats)
-    return per_step[1], per_step[max_threads()], max_threads()
+    counts = (1, max_threads())
+    solvers = {n: loader.load(path).solver(threads=n) for n in counts}
+    for s in solvers.values():
+        s.advance(10)                               # compile / load, start the FMUs
+    best = {n: math.inf for n in counts}
+    for _ in range(repeats):
+        for n, s in solvers.items():
+            best[n] = min(best[n], seconds_per_step(s, steps, 1))
+    return best[1], best[max_threads()], max_threads()
 
 
 @njit(cache=True)
@@ -181,29 +185,30 @@ def phase_profile(path: Path, reps: int = 100, windows: int = 40) -> dict[str, f
 
 def threads_under_load(path: Path, steps: int, piece: int = 100) -> tuple[float, float, float]:
     """Wall time per step [s] of a scenario's network on one thread and on two (governed:
-    :class:`cosim.solve.threads.ThreadGovernor`) while a process started here keeps a core
-    busy, advanced in pieces of ``piece`` steps as a run does; and the fraction of the
-    two-thread run's steps that ran on threads."""
+    :mod:`cosim.numerics.governor`) while a process started here keeps a core busy, advanced
+    in pieces of ``piece`` steps as a run does, the two solvers' pieces in alternation (both
+    see the same load); and the fraction of the two-thread run's steps that ran on threads."""
     import subprocess
     import sys
 
     from cosim.io import loader
     hog = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
-        per_step, fraction = {}, 0.0
-        for threads in (1, 2):
-            solver = loader.load(path).solver("native", threads=threads)
-            solver.advance(20)                      # compile / load
-            t0 = time.perf_counter()
-            for _ in range(max(1, steps // piece)):
-                solver.advance(piece)
-            per_step[threads] = (time.perf_counter() - t0) / (max(1, steps // piece) * piece)
-            if threads == 2:
-                fraction = solver.counters()["parallel_step_fraction"]
+        solvers = {n: loader.load(path).solver("native", threads=n) for n in (1, 2)}
+        for s in solvers.values():
+            s.advance(20)                       # compile / load
+        spent = {1: 0.0, 2: 0.0}
+        for _ in range(max(1, steps // piece)):
+            for n, s in solvers.items():
+                t0 = time.perf_counter()
+                s.advance(piece)
+                spent[n] += time.perf_counter() - t0
+        fraction = solvers[2].counters()["parallel_step_fraction"]
     finally:
         hog.kill()
         hog.wait()
-    return per_step[1], per_step[2], fraction
+    done = max(1, steps // piece) * piece
+    return spent[1] / done, spent[2] / done, fraction
 
 
 def thread_timing(path: Path, outlets: str | None = None, steps: int = 200,

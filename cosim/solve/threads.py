@@ -60,10 +60,21 @@ def cpu_idle_seconds() -> float | None:
         return None
 
 
+def running_others() -> int | None:
+    """The tasks running or ready to run right now besides this one (``/proc/loadavg``'s
+    fourth field, a snapshot), or None where the system does not say."""
+    try:
+        with open("/proc/loadavg", "rb") as f:
+            return max(0, int(f.read().split()[3].split(b"/")[0]) - 1)
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 class IdleMeter:
     """The cores the machine left idle over the last ``WINDOW`` seconds or more (the CPUs'
     idle time over the wall time between two readings): what is idle now, where the load
-    average tells what was busy over the last minute."""
+    average tells what was busy over the last minute. Before the first window has passed, the
+    cores that the tasks running at this instant leave free (:func:`running_others`)."""
 
     WINDOW = 0.05
 
@@ -80,6 +91,9 @@ class IdleMeter:
         if now - t0 >= self.WINDOW:
             self.idle = (idle - idle0) / (now - t0)
             self.last = (now, idle)
+        if self.idle is None:
+            others = running_others()
+            return None if others is None else max(0.0, available_cores() - 1.0 - others)
         return self.idle
 
 

@@ -103,15 +103,18 @@ def test_no_probe_while_the_machine_has_no_idle_core():
 
 
 def test_the_idle_meter_reads_the_cpus_idle_time(monkeypatch):
-    clock = iter([0.0, 0.1, 0.12, 0.3])
-    idle = iter([10.0, 10.15, 10.16, 10.16])
+    clock = iter([0.0, 0.01, 0.1, 0.12, 0.3])
+    idle = iter([10.0, 10.0, 10.15, 10.16, 10.16])
     monkeypatch.setattr(threads.time, "monotonic", lambda: next(clock))
     monkeypatch.setattr(threads, "cpu_idle_seconds", lambda: next(idle))
+    monkeypatch.setattr(threads, "available_cores", lambda: 2)
+    monkeypatch.setattr(threads, "running_others", lambda: 1)
     meter = IdleMeter()
+    assert meter.read() == 0.0                     # too soon: another task runs right now
     assert meter.read() == pytest.approx(1.5)      # 0.15 s idle in 0.1 s: 1.5 cores
     assert meter.read() == pytest.approx(1.5)      # 20 ms later: too short, the last figure
     assert meter.read() == pytest.approx(0.05)     # 0.01 s idle in 0.2 s: busy
-    assert threads.cpu_idle_seconds is not None
+    assert threads.running_others is not None
 
 
 def test_one_thread_is_never_governed():

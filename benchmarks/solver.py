@@ -218,13 +218,22 @@ def thread_timing(path: Path, outlets: str | None = None, steps: int = 200,
     (summed, and the slowest block's), the regions' start, stop and waits (region - slowest)
     and the imbalance, in s per step (:func:`cosim.solve.threads.timing`), from the least
     disturbed of ``windows`` runs of ``steps`` steps (the lowest step time); and the one-thread
-    step of the same network (``one_thread_step``, best of as many runs). ``outlets``: the
-    scenario's default (FMU ends) or ``"native"``."""
+    step of the same network (``one_thread_step``, best of as many runs) with its part that
+    the blocks would share (``one_thread_shared``) and the rest (``one_thread_serial``):
+    Amdahl's bound on n threads is step / (serial + shared / n). ``outlets``: the scenario's
+    default (FMU ends) or ``"native"``."""
     from cosim.io import loader
     from cosim.solve.threads import timing
-    one = loader.load(path).solver(outlets, threads=1)
+    one = loader.load(path).solver(outlets, threads=2)     # blocks as on two threads
+    one.governor.plan = lambda m: [(False, m)]
     one.advance(20)
-    one_best = seconds_per_step(one, steps, windows)
+    one_best = None
+    for _ in range(windows):
+        before = one.governor.state.copy()
+        one.advance(steps)
+        t = timing(one.governor.state - before)
+        if one_best is None or t["one_thread_step"] < one_best["one_thread_step"]:
+            one_best = t
     s = loader.load(path).solver(outlets, threads=max_threads())
     s.governor.plan = lambda m: [(True, m)]
     s.advance(20)
@@ -237,9 +246,14 @@ def thread_timing(path: Path, outlets: str | None = None, steps: int = 200,
         if best is None or t["step"] < best["step"]:
             best = t
     out = {k: v * 1e-6 for k, v in best.items() if k not in ("one_thread_step",
-                                                            "regions_per_step")}
+                                                            "one_thread_shared",
+                                                            "regions_per_step",
+                                                            "blocks_cpu_share")}
     out["regions_per_step"] = best["regions_per_step"]
-    out["one_thread_step"] = one_best
+    out["blocks_cpu_share"] = best["blocks_cpu_share"]
+    out["one_thread_step"] = one_best["one_thread_step"] * 1e-6
+    out["one_thread_shared"] = one_best["one_thread_shared"] * 1e-6
+    out["one_thread_serial"] = out["one_thread_step"] - out["one_thread_shared"]
     return out
 
 
@@ -290,7 +304,7 @@ def main(quick: bool = False) -> int:
             label = "fmu" if outlets is None else outlets
             t = thread_timing(models / "adan56" / "adan56.yaml", outlets)
             for name, value in t.items():
-                if name == "regions_per_step":
+                if name in ("regions_per_step", "blocks_cpu_share"):
                     continue
                 figure(f"openbf_adan56_{label}_parallel_step_{name}", value * 1e6, "us", ".1f",
                        scaled=False)

@@ -67,6 +67,9 @@ G_STEP_CPU = 24     # this step's blocks' CPU time [ns]
 G_ONE_NS = 25       # wall time of the one-thread steps [ns]
 G_PAR_NS = 26       # wall time of the parallel steps [ns]
 G_ALLOW = 27        # 1: probes may start (the Python side saw an idle core), 0: not now
+G_ONE_PAR_NS = 28   # wall time of one-thread steps in work the blocks would share [ns]
+G_CPU_NS = 29       # the blocks' CPU time in the regions of CPU-clock steps [ns]
+G_CPU_WALL_NS = 30  # the blocks' wall time in the same regions [ns]
 G_BLOCK = 32        # G_BLOCK + b: block b's wall work in the region [ns]; then + nb: CPU
 
 FIRST_PROBE = 4
@@ -111,6 +114,10 @@ def after_step(gov, ns, parallel):
         if gov[G_CPU] == 1:       # the one-thread estimate from this step's CPU times
             gov[G_EST1] = ns - gov[G_STEP_REGION] + gov[G_STEP_CPU]
         gov[G_CPU] = 0
+        gov[G_SINCE_CPU] += 1
+        if gov[G_SINCE_CPU] >= CPU_EVERY:
+            gov[G_SINCE_CPU] = 0
+            gov[G_CPU] = 1
     else:
         gov[G_STEPS_ONE] += 1
         gov[G_ONE_NS] += ns
@@ -156,8 +163,4 @@ def after_step(gov, ns, parallel):
         gov[G_CUSUM] = 0
         gov[G_SWITCHES] += 1
         gov[G_NEXT] = gov[G_GAP]
-        return
-    gov[G_SINCE_CPU] += 1
-    if gov[G_SINCE_CPU] >= CPU_EVERY:
-        gov[G_SINCE_CPU] = 0
-        gov[G_CPU] = 1
+        gov[G_CPU] = 0

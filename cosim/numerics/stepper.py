@@ -18,9 +18,9 @@ A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 Phase 1 and the ends joined to 0-D components (ports) run on one thread (:func:`port_ends`),
 except, on threads, the second stage's interface solves of the one-port components: each runs
 in the block of its port's vessel (:func:`stage_threads`; FMI allows different instances on
-different threads, one instance is called from one thread at a time); the other ends and the junctions
-(:func:`local_ends`) depend on the edge states alone, so each vessel block finds the end states
-of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A junction
+different threads, one instance is called from one thread at a time); the other ends and the
+junctions (:func:`local_ends`) depend on the edge states alone, so each vessel block finds the
+end states of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A junction
 whose vessels lie in two blocks is solved in both, from the same edge states by the same code:
 the same numbers, and no block waits for another. One thread or several, the numbers are the
 same bit for bit.
@@ -51,8 +51,8 @@ from cosim.numerics.codes import (
 from cosim.numerics.clock import thread_cpu_ns, wall_ns
 from cosim.numerics.ends import commit_end, end_state
 from cosim.numerics.governor import (
-    G_BLOCK, G_CPU, G_REGION_NS, G_REGIONS, G_STEP_CPU, G_STEP_REGION, G_WORK_MAX_NS,
-    G_WORK_NS, after_step,
+    G_BLOCK, G_CPU, G_CPU_NS, G_CPU_WALL_NS, G_ONE_PAR_NS, G_REGION_NS, G_REGIONS, G_STEP_CPU,
+    G_STEP_REGION, G_WORK_MAX_NS, G_WORK_NS, after_step,
 )
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.ports import (
@@ -161,12 +161,17 @@ def port_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
         ports.end_num[e, NUM_X1 if tau == 0.0 else NUM_X2] = x
     if tau > 0.0 and not lagged and not external:
         in_blocks = work.parallel[0] != 0 and work.blocks.shape[0] > 2
+        r0 = wall_ns()
         for c in range(ports.comp_version.shape[0]):
-            if in_blocks and ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
-                continue        # solved in its vessel's block (stage_threads)
+            if ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+                if in_blocks:
+                    continue        # solved in its vessel's block (stage_threads)
+                r0 = wall_ns()
             st, v, where = interface(c, ports, t_n, tau, lay, ends, work)
             if st != OK:
                 return st, v, where, rate
+            if ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+                one_thread_time(work.parallel, r0)
     return OK, -1, -1, rate
 
 
@@ -389,7 +394,18 @@ def block_times(gov, nb, cpu):
         most = max(most, gov[G_BLOCK + b])
         if cpu:
             gov[G_STEP_CPU] += gov[G_BLOCK + nb + b]
+            gov[G_CPU_NS] += gov[G_BLOCK + nb + b]
+            gov[G_CPU_WALL_NS] += gov[G_BLOCK + b]
     gov[G_WORK_MAX_NS] += most
+
+
+@njit(cache=True)
+def one_thread_time(gov, r0):
+    """On one thread, after work that the blocks' threads would share (a stage's ends and
+    vessels, the one-port components' interface solves and commits), started at wall time
+    ``r0`` [ns]: its wall time into ``gov[G_ONE_PAR_NS]``."""
+    if gov.shape[0] > G_BLOCK:
+        gov[G_ONE_PAR_NS] += wall_ns() - r0
 
 
 @njit(cache=True)
@@ -453,7 +469,11 @@ def commit(ports, t, dt, order, work):
     for c in range(ncomp):
         single += ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1
     if nb < 2 or work.parallel[0] == 0 or single < 2:
-        return commit_components(ports, t, dt, order)
+        r0 = wall_ns()
+        st = commit_components(ports, t, dt, order)
+        if nb >= 2 and single >= 2:
+            one_thread_time(work.parallel, r0)
+        return st
     for c in range(ncomp):
         if ports.comp_ptr[c + 1] - ports.comp_ptr[c] != 1:
             st = commit_component(ports, c, t, dt, order)
@@ -563,11 +583,14 @@ def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second, ports, 
     :func:`vessel_ends`. Returns (status, vessel, where, rate of the fast vessels [1/s])."""
     if work.blocks.shape[0] <= 2 or work.parallel[0] == 0:
         nv = lay.off.shape[0] - 1
+        r0 = wall_ns()
+        rate = 0.0
         st, v, where, _ = local_ends(lay, ends, values, tau, work, 0, nv, 0, work.diag, True)
-        if st != OK:
-            return st, v, where, 0.0
-        return stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter, dt, second, 0,
-                           nv, 0)
+        if st == OK:
+            st, v, where, rate = stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter,
+                                             dt, second, 0, nv, 0)
+        one_thread_time(work.parallel, r0)
+        return st, v, where, rate
     r0 = wall_ns()
     iface = tau > 0.0 and ports.mode[0] != MODE_LAGGED and ports.mode[1] == 0
     st, v, where, rate = stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order,
@@ -591,8 +614,8 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
     Returns (status, steps taken, vessel, where, value); ``value`` is the largest
     (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure, the failing area [m^2] when an updated
     area leaves its tube law's range, NaN otherwise. ``samples[:(sample_offset + steps taken)
-    // sample_every]`` are written (a failure while sampling leaves that step's sample out: its state is kept
-    for the error message, but the step is not counted).
+    // sample_every]`` are written (a failure while sampling leaves that step's sample out: its
+    state is kept for the error message, but the step is not counted).
     Runs without the GIL (``nogil``): an FMU called from a block's thread may call its logger,
     a Python callback, which then takes the GIL.
     """

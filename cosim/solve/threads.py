@@ -1,13 +1,16 @@
-"""How many threads a network solver steps on.
+"""How many threads a network solver steps on, and the Python side of the thread governor.
 
 A step's third phase (every vessel's fluxes and update) runs vessel blocks on numba's threads
 (:func:`cosim.numerics.stepper.stage_threads`), each block with the junctions and end
-conditions of its own vessels; the edge states and the ends joined to 0-D components (FMUs)
-stay on one thread. Starting a parallel region costs a few microseconds, so small networks step on one
-thread. Threads only pay on cores nobody else uses: on a machine whose cores are busy, every
-parallel region waits for a descheduled thread (adan56 measured 7x slower on two threads than
-on one at load 3 on 2 cores). So ``auto`` counts the cores other processes leave idle, and a
-process that already runs one solver per core (a cohort) asks for one thread.
+conditions of its own vessels and the interface solves and commits of its one-port components;
+the edge states and the rest of the ends joined to 0-D components (FMUs) stay on one thread.
+Starting a parallel region costs a few microseconds, so small networks step on one thread.
+Threads only pay on cores nobody else uses: on a machine whose cores are busy, every parallel
+region waits for a descheduled thread (adan56: a step of 0.3 ms took 5-15 ms on two threads
+with another process on one of the 2 cores). So ``auto`` counts the cores other processes
+leave idle, a process that already runs one solver per core (a cohort) asks for one thread,
+and on several threads the compiled loop measures every step and chooses the mode step by
+step (:mod:`cosim.numerics.governor`, :class:`ThreadGovernor`).
 """
 
 from __future__ import annotations
@@ -17,8 +20,9 @@ import time
 
 from cosim.core.errors import InputError
 from cosim.numerics.governor import (
-    G_ALLOW, G_BLOCK, G_GOVERNED, G_MODE, G_ONE_NS, G_PAR_NS, G_PROBES, G_REGION_NS, G_REGIONS,
-    G_SERIAL_NS, G_STEPS_ONE, G_STEPS_PAR, G_SWITCHES, G_WORK_MAX_NS, G_WORK_NS, new_state,
+    G_ALLOW, G_BLOCK, G_CPU_NS, G_CPU_WALL_NS, G_GOVERNED, G_MODE, G_ONE_NS, G_ONE_PAR_NS,
+    G_PAR_NS, G_PROBES, G_REGION_NS, G_REGIONS, G_SERIAL_NS, G_STEPS_ONE, G_STEPS_PAR,
+    G_SWITCHES, G_WORK_MAX_NS, G_WORK_NS, new_state,
 )
 
 _START = time.monotonic()       # about when this process started (cosim is imported early)
@@ -163,7 +167,7 @@ class ThreadGovernor:
         out = {"threads": self.threads,
                "parallel_step_fraction": par / total if total else 0.0,
                "thread_mode_switches": int(g[G_SWITCHES]), "thread_probes": int(g[G_PROBES])}
-        if g[G_REGIONS] > 0:
+        if g[G_REGIONS] > 0 or g[G_ONE_PAR_NS] > 0:
             out["thread_timing_us"] = timing(g)
         return out
 
@@ -181,4 +185,6 @@ def timing(g) -> dict:
     return {"step": g[G_PAR_NS] * us, "serial": g[G_SERIAL_NS] * us, "region": region,
             "work": work, "slowest": slowest, "overhead": region - slowest,
             "imbalance": slowest - work / nb, "regions_per_step": g[G_REGIONS] / par,
-            "one_thread_step": g[G_ONE_NS] * 1e-3 / one if one else None}
+            "one_thread_step": g[G_ONE_NS] * 1e-3 / one if one else None,
+            "one_thread_shared": g[G_ONE_PAR_NS] * 1e-3 / one if one else None,
+            "blocks_cpu_share": g[G_CPU_NS] / g[G_CPU_WALL_NS] if g[G_CPU_WALL_NS] else None}

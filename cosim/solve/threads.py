@@ -167,8 +167,9 @@ class ThreadGovernor:
         out = {"threads": self.threads,
                "parallel_step_fraction": par / total if total else 0.0,
                "thread_mode_switches": int(g[G_SWITCHES]), "thread_probes": int(g[G_PROBES])}
-        if g[G_REGIONS] > 0 or g[G_ONE_PAR_NS] > 0:
-            out["thread_timing_us"] = timing(g)
+        if self.threads > 1:
+            out["thread_timing_us"] = {k: None if v is None else float(v)
+                                       for k, v in timing(g).items()}
         return out
 
 

@@ -140,3 +140,21 @@ def test_switching_modes_gives_the_one_thread_numbers_bit_for_bit(monkeypatch):
     assert 0 < c["parallel_step_fraction"] < 1
     t = c["thread_timing_us"]
     assert t["regions_per_step"] == 2.0 and 0 < t["slowest"] <= t["region"] < t["step"]
+
+
+@pytest.mark.skipif(max_threads() < 2, reason="needs two threads")
+def test_the_governed_loop_probes_and_gives_the_one_thread_numbers(monkeypatch):
+    """The compiled governor in a real run (the idle meter told the machine is idle): it
+    probes the threads before using them, whatever it then chooses on this machine, and the
+    numbers are those of one thread."""
+    one = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=1)
+    two = NetworkSolver(_mixed_network(), Blood(), order=2, dt=2e-5, threads=2)
+    monkeypatch.setattr(two.governor.idle, "read", lambda: 2.0)
+    for _ in range(20):
+        one.advance(30)
+        two.advance(30)
+    c = two.counters()
+    assert c["thread_probes"] >= 1 and c["parallel_step_fraction"] > 0
+    assert two.governor.state[g.G_EST1] > 0
+    for name in ("A", "Q", "vol", "diag", "endA", "endU"):
+        np.testing.assert_array_equal(getattr(two, name), getattr(one, name))

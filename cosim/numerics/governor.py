@@ -12,7 +12,8 @@ part, the region's wall time, each block's work; :data:`G_SERIAL_NS` ...).
 The rules, with ``E1`` the one-thread step time (an exponential mean, weight 1/8, of the
 one-thread steps, refreshed in parallel mode every ``CPU_EVERY`` steps by the estimate "wall
 time outside the parallel regions + the blocks' CPU times", which a descheduled thread does not
-inflate):
+inflate, but at most ``CPU_RISE`` times the last one-thread figure: with FMU outlets the
+blocks' CPU time on two threads was seen at up to twice their one-thread time):
 
 * a run starts on one thread and probes the threads after ``FIRST_PROBE`` steps (the load
   average lags by a minute: the mode is measured, not guessed);
@@ -70,6 +71,7 @@ G_ALLOW = 27        # 1: probes may start (the Python side saw an idle core), 0:
 G_ONE_PAR_NS = 28   # wall time of one-thread steps in work the blocks would share [ns]
 G_CPU_NS = 29       # the blocks' CPU time in the regions of CPU-clock steps [ns]
 G_CPU_WALL_NS = 30  # the blocks' wall time in the same regions [ns]
+G_EST1_SEEN = 31    # E1 as last measured on one thread [ns]
 G_BLOCK = 32        # G_BLOCK + b: block b's wall work in the region [ns]; then + nb: CPU
 
 FIRST_PROBE = 4
@@ -81,6 +83,7 @@ GAP_START = 16
 GAP_MAX = 8192
 PROBE_SHARE = 0.02
 CPU_EVERY = 16
+CPU_RISE = 1.25
 
 
 def new_state(blocks: int, threads: int) -> np.ndarray:
@@ -112,7 +115,10 @@ def after_step(gov, ns, parallel):
         gov[G_PAR_NS] += ns
         gov[G_SERIAL_NS] += ns - gov[G_STEP_REGION]
         if gov[G_CPU] == 1:       # the one-thread estimate from this step's CPU times
-            gov[G_EST1] = ns - gov[G_STEP_REGION] + gov[G_STEP_CPU]
+            est = ns - gov[G_STEP_REGION] + gov[G_STEP_CPU]
+            if gov[G_EST1_SEEN] > 0:
+                est = min(est, int(CPU_RISE * gov[G_EST1_SEEN]))
+            gov[G_EST1] = est
         gov[G_CPU] = 0
         gov[G_SINCE_CPU] += 1
         if gov[G_SINCE_CPU] >= CPU_EVERY:
@@ -128,6 +134,7 @@ def after_step(gov, ns, parallel):
     e1 = gov[G_EST1]
     if not parallel:
         gov[G_EST1] = ns if e1 == 0 else e1 + (ns - e1) // 8
+        gov[G_EST1_SEEN] = gov[G_EST1]
         gov[G_NEXT] -= 1
         if gov[G_NEXT] <= 0 and gov[G_ALLOW] == 1 \
                 and gov[G_LOSS_NS] <= PROBE_SHARE * gov[G_RUN_NS]:

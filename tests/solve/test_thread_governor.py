@@ -158,3 +158,15 @@ def test_the_governed_loop_probes_and_gives_the_one_thread_numbers(monkeypatch):
     assert two.governor.state[g.G_EST1] > 0
     for name in ("A", "Q", "vol", "diag", "endA", "endU"):
         np.testing.assert_array_equal(getattr(two, name), getattr(one, name))
+
+
+def test_a_cpu_estimate_above_the_one_thread_figure_is_capped():
+    """Blocks that burn twice their one-thread CPU time on two threads do not hide a
+    1.5x slower parallel step: the estimate rises by at most CPU_RISE."""
+    gov = g.new_state(2, 2)
+    cost = lambda par, k: (260 if par else 300) * US if k < 500 else \
+        (450 if par else 300) * US  # noqa: E731
+    modes, _ = _drive(gov, cost, 1500, one=lambda k: 600 * US)
+    assert modes[g.FIRST_PROBE:500].all()
+    assert not modes[500 + 10:500 + 20].any()        # dropped within 10 steps
+    assert modes[520:].mean() < 0.1                   # then probes only

@@ -72,7 +72,9 @@ G_ONE_PAR_NS = 28   # wall time of one-thread steps in work the blocks would sha
 G_CPU_NS = 29       # the blocks' CPU time in the regions of CPU-clock steps [ns]
 G_CPU_WALL_NS = 30  # the blocks' wall time in the same regions [ns]
 G_EST1_SEEN = 31    # E1 as last measured on one thread [ns]
-G_BLOCK = 32        # G_BLOCK + b: block b's wall work in the region [ns]; then + nb: CPU
+G_KIND_NS = 32      # + kind: the regions' wall time by kind (0 first stage, 1 second, 2 commit)
+G_KIND_WORK_NS = 35  # + kind: the blocks' summed wall work by kind [ns]
+G_BLOCK = 40        # G_BLOCK + b: block b's wall work in the region [ns]; then + nb: CPU
 
 FIRST_PROBE = 4
 PROBE_STEPS = 6

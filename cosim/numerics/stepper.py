@@ -20,10 +20,10 @@ except, on threads, the second stage's interface solves of the one-port componen
 in the block of its port's vessel (:func:`stage_threads`; FMI allows different instances on
 different threads, one instance is called from one thread at a time); the other ends and the
 junctions (:func:`local_ends`) depend on the edge states alone, so each vessel block finds the
-end states of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A junction
-whose vessels lie in two blocks is solved in both, from the same edge states by the same code:
-the same numbers, and no block waits for another. One thread or several, the numbers are the
-same bit for bit.
+end states of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A
+junction whose vessels lie in two blocks is solved in both, from the same edge states by the
+same code: the same numbers, and no block waits for another. One thread or several, the numbers
+are the same bit for bit.
 
 Time-dependent end data are passed as values at the step times of the chunk
 (``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. Ends
@@ -51,8 +51,8 @@ from cosim.numerics.codes import (
 from cosim.numerics.clock import thread_cpu_ns, wall_ns
 from cosim.numerics.ends import commit_end, end_state
 from cosim.numerics.governor import (
-    G_BLOCK, G_CPU, G_CPU_NS, G_CPU_WALL_NS, G_ONE_PAR_NS, G_REGION_NS, G_REGIONS, G_STEP_CPU,
-    G_STEP_REGION, G_WORK_MAX_NS, G_WORK_NS, after_step,
+    G_BLOCK, G_CPU, G_CPU_NS, G_CPU_WALL_NS, G_KIND_NS, G_KIND_WORK_NS, G_ONE_PAR_NS,
+    G_REGION_NS, G_REGIONS, G_STEP_CPU, G_STEP_REGION, G_WORK_MAX_NS, G_WORK_NS, after_step,
 )
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.ports import (
@@ -385,12 +385,14 @@ def stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt, second, v0, v1, b
 
 
 @njit(cache=True)
-def block_times(gov, nb, cpu):
-    """After a parallel region: the blocks' wall work (and CPU time, with ``cpu``) of it,
-    ``gov[G_BLOCK + b]`` (``gov[G_BLOCK + nb + b]``), into the governor's sums."""
+def block_times(gov, nb, cpu, kind):
+    """After a parallel region of ``kind`` (0, 1: the first, second stage; 2: the commit):
+    the blocks' wall work (and CPU time, with ``cpu``) of it, ``gov[G_BLOCK + b]``
+    (``gov[G_BLOCK + nb + b]``), into the governor's sums."""
     most = 0
     for b in range(nb):
         gov[G_WORK_NS] += gov[G_BLOCK + b]
+        gov[G_KIND_WORK_NS + kind] += gov[G_BLOCK + b]
         most = max(most, gov[G_BLOCK + b])
         if cpu:
             gov[G_STEP_CPU] += gov[G_BLOCK + nb + b]
@@ -409,11 +411,12 @@ def one_thread_time(gov, r0):
 
 
 @njit(cache=True)
-def region_time(gov, r0):
-    """After a parallel region started at wall time ``r0`` [ns]: its wall time into the
-    governor's sums."""
+def region_time(gov, r0, kind):
+    """After a parallel region of ``kind`` (:func:`block_times`) started at wall time ``r0``
+    [ns]: its wall time into the governor's sums."""
     if gov.shape[0] > G_BLOCK:
         r = wall_ns() - r0
+        gov[G_KIND_NS + kind] += r
         gov[G_STEP_REGION] += r
         gov[G_REGION_NS] += r
         gov[G_REGIONS] += 1
@@ -452,7 +455,7 @@ def commit_threads(ports, t, dt, order, work):
         if timed:
             gov[G_BLOCK + b] = wall_ns() - w0
     if timed:
-        block_times(gov, nb, cpu)
+        block_times(gov, nb, cpu, 2)
 
 
 @njit(cache=True)
@@ -481,7 +484,7 @@ def commit(ports, t, dt, order, work):
                 return st
     r0 = wall_ns()
     commit_threads(ports, t, dt, order, work)
-    region_time(work.parallel, r0)
+    region_time(work.parallel, r0, 2)
     first = -1
     status = OK
     for b in range(nb):
@@ -552,7 +555,7 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
         if timed:
             gov[G_BLOCK + b] = wall_ns() - w0
     if timed:
-        block_times(gov, nb, cpu)
+        block_times(gov, nb, cpu, 1 if second else 0)
     diag = work.diag
     for b in range(nb):
         diag[DIAG_NEWTON] += work.block_diag[b, DIAG_NEWTON]
@@ -595,7 +598,7 @@ def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second, ports, 
     iface = tau > 0.0 and ports.mode[0] != MODE_LAGGED and ports.mode[1] == 0
     st, v, where, rate = stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order,
                                        sch.limiter, dt, second, ports, t_n, iface)
-    region_time(work.parallel, r0)
+    region_time(work.parallel, r0, 1 if second else 0)
     return st, v, where, rate
 
 

@@ -20,9 +20,9 @@ import time
 
 from cosim.core.errors import InputError
 from cosim.numerics.governor import (
-    G_ALLOW, G_BLOCK, G_CPU_NS, G_CPU_WALL_NS, G_GOVERNED, G_MODE, G_ONE_NS, G_ONE_PAR_NS,
-    G_PAR_NS, G_PROBES, G_REGION_NS, G_REGIONS, G_SERIAL_NS, G_STEPS_ONE, G_STEPS_PAR,
-    G_SWITCHES, G_WORK_MAX_NS, G_WORK_NS, new_state,
+    G_ALLOW, G_BLOCK, G_CPU_NS, G_CPU_WALL_NS, G_GOVERNED, G_KIND_NS, G_KIND_WORK_NS, G_MODE,
+    G_ONE_NS, G_ONE_PAR_NS, G_PAR_NS, G_PROBES, G_REGION_NS, G_REGIONS, G_SERIAL_NS,
+    G_STEPS_ONE, G_STEPS_PAR, G_SWITCHES, G_WORK_MAX_NS, G_WORK_NS, new_state,
 )
 
 _START = time.monotonic()       # about when this process started (cosim is imported early)
@@ -173,6 +173,10 @@ class ThreadGovernor:
         return out
 
 
+#: the parallel regions of a step, in order (cosim.numerics.stepper)
+REGION_KINDS = ("stage1", "stage2", "commit")
+
+
 def timing(g) -> dict:
     """What the parallel steps' clocks found, in us per step: the wall time of a parallel step
     (``step``), of it outside the parallel regions (``serial``), inside them (``region``); the
@@ -188,4 +192,6 @@ def timing(g) -> dict:
             "imbalance": slowest - work / nb, "regions_per_step": g[G_REGIONS] / par,
             "one_thread_step": g[G_ONE_NS] * 1e-3 / one if one else None,
             "one_thread_shared": g[G_ONE_PAR_NS] * 1e-3 / one if one else None,
-            "blocks_cpu_share": g[G_CPU_NS] / g[G_CPU_WALL_NS] if g[G_CPU_WALL_NS] else None}
+            "blocks_cpu_share": g[G_CPU_NS] / g[G_CPU_WALL_NS] if g[G_CPU_WALL_NS] else None,
+            **{f"{name}_{what}": g[base + k] * us for k, name in enumerate(REGION_KINDS)
+               for what, base in (("region", G_KIND_NS), ("work", G_KIND_WORK_NS))}}

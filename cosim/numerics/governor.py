@@ -74,6 +74,7 @@ G_CPU_WALL_NS = 30  # the blocks' wall time in the same regions [ns]
 G_EST1_SEEN = 31    # E1 as last measured on one thread [ns]
 G_KIND_NS = 32      # + kind: the regions' wall time by kind (0 first stage, 1 second, 2 commit)
 G_KIND_WORK_NS = 35  # + kind: the blocks' summed wall work by kind [ns]
+G_COMMIT_MIN = 38   # the one-port components' commits run on threads from this many on
 G_BLOCK = 40        # G_BLOCK + b: block b's wall work in the region [ns]; then + nb: CPU
 
 FIRST_PROBE = 4
@@ -86,6 +87,10 @@ GAP_MAX = 8192
 PROBE_SHARE = 0.02
 CPU_EVERY = 16
 CPU_RISE = 1.25
+#: one-port components from which their commits run in a parallel region of their own: adan56's
+#: 31 RCR commits took 9.5 us on one thread, 4.1 + 4.1 us on two, and a region costs about
+#: 6 us to start, stop and join (07:09, load 2.0): the region pays from about 40 such commits
+COMMIT_THREADS_MIN = 64
 
 
 def new_state(blocks: int, threads: int) -> np.ndarray:
@@ -96,6 +101,7 @@ def new_state(blocks: int, threads: int) -> np.ndarray:
     gov[G_NEXT] = FIRST_PROBE
     gov[G_GAP] = GAP_START
     gov[G_ALLOW] = 1
+    gov[G_COMMIT_MIN] = COMMIT_THREADS_MIN
     return gov
 
 

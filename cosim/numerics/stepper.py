@@ -29,7 +29,7 @@ Time-dependent end data are passed as values at the step times of the chunk
 (``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. Ends
 coupled to 0-D components (FMUs) exchange with them in the same phase
 (:mod:`cosim.numerics.ports`), and the components step after the vessels' update (on threads,
-the one-port components in their vessels' blocks, :func:`commit`). The loop stops
+the one-port components in their vessels' blocks when they are many, :func:`commit`). The loop stops
 at the first failure and returns its status and place; the state then holds the last good step.
 The CFL condition ``dt max(|u| + sqrt(3) gamma)/dx <= cfl_limit`` is checked at every step
 before the update.
@@ -51,7 +51,7 @@ from cosim.numerics.codes import (
 from cosim.numerics.clock import thread_cpu_ns, wall_ns
 from cosim.numerics.ends import commit_end, end_state
 from cosim.numerics.governor import (
-    G_BLOCK, G_CPU, G_CPU_NS, G_CPU_WALL_NS, G_KIND_NS, G_KIND_WORK_NS, G_ONE_PAR_NS,
+    G_BLOCK, G_COMMIT_MIN, G_CPU, G_CPU_NS, G_CPU_WALL_NS, G_KIND_NS, G_KIND_WORK_NS, G_ONE_PAR_NS,
     G_REGION_NS, G_REGIONS, G_STEP_CPU, G_STEP_REGION, G_WORK_MAX_NS, G_WORK_NS, after_step,
 )
 from cosim.numerics.junctions import solve_junction
@@ -461,8 +461,9 @@ def commit_threads(ports, t, dt, order, work):
 @njit(cache=True)
 def commit(ports, t, dt, order, work):
     """Step every component over the step (:func:`cosim.numerics.ports.commit_components`):
-    on threads (``work.parallel[0]``) the components of several ports first, in order, on
-    this thread, then the one-port ones in their vessels' blocks (:func:`commit_threads`).
+    on threads (``work.parallel[0]``), with at least ``work.parallel[G_COMMIT_MIN]`` one-port
+    components, the components of several ports first, in order, on this thread, then the
+    one-port ones in their vessels' blocks (:func:`commit_threads`).
     Returns the status; on a failure ``ports.fail[0]`` is the failing component (the lowest of
     the blocks'; two components that fail in the same step in two blocks share the rest of
     ``ports.fail``)."""
@@ -471,10 +472,11 @@ def commit(ports, t, dt, order, work):
     single = 0
     for c in range(ncomp):
         single += ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1
-    if nb < 2 or work.parallel[0] == 0 or single < 2:
+    least = work.parallel[G_COMMIT_MIN] if work.parallel.shape[0] > G_BLOCK else 2
+    if nb < 2 or work.parallel[0] == 0 or single < max(least, 2):
         r0 = wall_ns()
         st = commit_components(ports, t, dt, order)
-        if nb >= 2 and single >= 2:
+        if nb >= 2 and single >= 2 and work.parallel[0] == 0:
             one_thread_time(work.parallel, r0)
         return st
     for c in range(ncomp):

@@ -13,6 +13,7 @@ from cosim.solve.packing import VESSEL_COST_CELLS, vessel_blocks
 from cosim.physics import Blood
 from cosim.solve.solver import NetworkSolver
 from cosim.solve import threads
+from cosim.numerics import governor
 from cosim.solve.threads import max_threads, threads_for
 from cosim.model.vessel import Vessel
 
@@ -146,26 +147,32 @@ def test_thread_counts(monkeypatch):
 @pytest.mark.skipif(max_threads() < 2, reason="needs two of numba's threads")
 def test_fmu_outlets_solved_in_the_blocks_give_the_one_thread_numbers_bit_for_bit():
     """adan56 with its 31 RCR outlets as FMUs: on threads every one-port component's interface
-    solve runs in the block of its vessel (both blocks hold outlets), the numbers and the
-    components' counters are those of one thread."""
+    solve runs in the block of its vessel (both blocks hold outlets), and with the commit
+    threshold lowered its commit too; the numbers and the components' counters are those of
+    one thread."""
     from cosim.core import resources
     from cosim.io import loader
     path = resources.scenarios() / "openbf" / "boileau2015" / "adan56" / "adan56.yaml"
     runs = []
-    for n_threads, mode in ((1, False), (2, True)):
+    for n_threads, mode, commit_min in ((1, False, None), (2, True, None), (2, True, 2)):
         s = loader.load(path).solver(threads=n_threads)
         s.governor.plan = lambda m, mode=mode: [(mode, m)]
+        if commit_min is not None:       # the commits on threads too (a region of their own)
+            s.governor.state[governor.G_COMMIT_MIN] = commit_min
         s.advance(150)
         runs.append(s)
-    one, two = runs
+    one, two, three = runs
+    assert two.counters()["thread_timing_us"]["regions_per_step"] == 2.0
+    assert three.counters()["thread_timing_us"]["regions_per_step"] == 3.0
     outlet_vessels = {int(two.ports.comp_end[two.ports.comp_ptr[c]]) // 2
                       for c in range(len(two.ports.comp_ptr) - 1)
                       if two.ports.comp_ptr[c + 1] - two.ports.comp_ptr[c] == 1}
     blocks = two.work.blocks
     assert len(outlet_vessels) >= 27
     assert all(any(blocks[b] <= v < blocks[b + 1] for v in outlet_vessels) for b in (0, 1))
-    assert two.counters()["parallel_step_fraction"] == 1.0
-    for name in ("A", "Q", "vol", "diag", "endA", "endU"):
-        np.testing.assert_array_equal(getattr(two, name), getattr(one, name))
-    np.testing.assert_array_equal(two.coupling.sample_now(), one.coupling.sample_now())
-    assert two.coupling.counters() == one.coupling.counters()
+    for s in (two, three):
+        assert s.counters()["parallel_step_fraction"] == 1.0
+        for name in ("A", "Q", "vol", "diag", "endA", "endU"):
+            np.testing.assert_array_equal(getattr(s, name), getattr(one, name))
+        np.testing.assert_array_equal(s.coupling.sample_now(), one.coupling.sample_now())
+        assert s.coupling.counters() == one.coupling.counters()

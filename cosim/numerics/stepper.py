@@ -476,7 +476,7 @@ def commit(ports, t, dt, order, work):
     if nb < 2 or work.parallel[0] == 0 or single < max(least, 2):
         r0 = wall_ns()
         st = commit_components(ports, t, dt, order)
-        if nb >= 2 and single >= 2 and work.parallel[0] == 0:
+        if nb >= 2 and single >= max(least, 2) and work.parallel[0] == 0:
             one_thread_time(work.parallel, r0)
         return st
     for c in range(ncomp):

@@ -122,7 +122,7 @@ def after_step(gov, ns, parallel):
         gov[G_STEPS_PAR] += 1
         gov[G_PAR_NS] += ns
         gov[G_SERIAL_NS] += ns - gov[G_STEP_REGION]
-        if gov[G_CPU] == 1:       # the one-thread estimate from this step's CPU times
+        if gov[G_CPU] == 1 and gov[G_PROBE] == 0:   # E1 from this step's CPU times
             est = ns - gov[G_STEP_REGION] + gov[G_STEP_CPU]
             if gov[G_EST1_SEEN] > 0:
                 est = min(est, int(CPU_RISE * gov[G_EST1_SEEN]))

@@ -103,15 +103,19 @@ def to_periodic_state(path: Path) -> tuple[float, int, int]:
 
 def threads_speedup(path: Path, steps: int, repeats: int) -> tuple[float, float, int]:
     """Wall time per step [s] of a scenario's network on one thread and on all of numba's
-    threads (same steps from the same warm start), and that thread count."""
+    threads (governed, :mod:`cosim.numerics.governor`; same steps from the same warm start),
+    the best of ``repeats`` runs of ``steps`` steps each, the two solvers' runs in alternation
+    (both see the same load of the minute); and that thread count."""
     from cosim.io import loader
-    from cosim.solve.threads import max_threads
-    per_step = {}
-    for threads in (1, max_threads()):
-        solver = loader.load(path).solver(threads=threads)
-        solver.advance(10)                          # compile / load, start the FMUs
-        per_step[threads] = seconds_per_step(solver, steps, repeats)
-    return per_step[1], per_step[max_threads()], max_threads()
+    counts = (1, max_threads())
+    solvers = {n: loader.load(path).solver(threads=n) for n in counts}
+    for s in solvers.values():
+        s.advance(10)                               # compile / load, start the FMUs
+    best = {n: math.inf for n in counts}
+    for _ in range(repeats):
+        for n, s in solvers.items():
+            best[n] = min(best[n], seconds_per_step(s, steps, 1))
+    return best[1], best[max_threads()], max_threads()
 
 
 @njit(cache=True)
@@ -144,6 +148,7 @@ def phase_profile(path: Path, reps: int = 100, windows: int = 40) -> dict[str, f
     from cosim.io import loader
     s = loader.load(path).solver(threads=max_threads())
     s.advance(200)
+    s.governor.apply(False)         # port_ends solves every component's interface
     s.fill_series(1)
     A, Q, lay, ends, sch, work, ports = s.A, s.Q, s.layout, s.ends, s.scheme, s.work, s.ports
     first, second = s.end_series[:, 0], s.end_series[:, 1]
@@ -180,29 +185,76 @@ def phase_profile(path: Path, reps: int = 100, windows: int = 40) -> dict[str, f
 
 def threads_under_load(path: Path, steps: int, piece: int = 100) -> tuple[float, float, float]:
     """Wall time per step [s] of a scenario's network on one thread and on two (governed:
-    :class:`cosim.solve.threads.ThreadGovernor`) while a process started here keeps a core
-    busy, advanced in pieces of ``piece`` steps as a run does; and the fraction of the
-    two-thread run's steps that ran on threads."""
+    :mod:`cosim.numerics.governor`) while a process started here keeps a core busy, advanced
+    in pieces of ``piece`` steps as a run does, the two solvers' pieces in alternation (both
+    see the same load); and the fraction of the two-thread run's steps that ran on threads."""
     import subprocess
     import sys
 
     from cosim.io import loader
     hog = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
-        per_step, fraction = {}, 0.0
-        for threads in (1, 2):
-            solver = loader.load(path).solver("native", threads=threads)
-            solver.advance(20)                      # compile / load
-            t0 = time.perf_counter()
-            for _ in range(max(1, steps // piece)):
-                solver.advance(piece)
-            per_step[threads] = (time.perf_counter() - t0) / (max(1, steps // piece) * piece)
-            if threads == 2:
-                fraction = solver.counters()["parallel_step_fraction"]
+        solvers = {n: loader.load(path).solver("native", threads=n) for n in (1, 2)}
+        for s in solvers.values():
+            s.advance(20)                       # compile / load
+        spent = {1: 0.0, 2: 0.0}
+        for _ in range(max(1, steps // piece)):
+            for n, s in solvers.items():
+                t0 = time.perf_counter()
+                s.advance(piece)
+                spent[n] += time.perf_counter() - t0
+        fraction = solvers[2].counters()["parallel_step_fraction"]
     finally:
         hog.kill()
         hog.wait()
-    return per_step[1], per_step[2], fraction
+    done = max(1, steps // piece) * piece
+    return spent[1] / done, spent[2] / done, fraction
+
+
+def thread_timing(path: Path, outlets: str | None = None, steps: int = 200,
+                  windows: int = 10) -> dict[str, float]:
+    """Where a parallel step's wall time goes (Amdahl), every step on the blocks' threads:
+    the serial part outside the parallel regions, the regions' wall time, the blocks' work
+    (summed, and the slowest block's), the regions' start, stop and waits (region - slowest)
+    and the imbalance, in s per step (:func:`cosim.solve.threads.timing`), from the least
+    disturbed of ``windows`` runs of ``steps`` steps (the lowest step time); and the one-thread
+    step of the same network (``one_thread_step``, best of as many runs) with its part that
+    the blocks would share (``one_thread_shared``) and the rest (``one_thread_serial``):
+    Amdahl's bound on n threads is step / (serial + shared / n). ``outlets``: the scenario's
+    default (FMU ends) or ``"native"``."""
+    from cosim.io import loader
+    from cosim.solve.threads import timing
+    one = loader.load(path).solver(outlets, threads=2)     # blocks as on two threads
+    one.governor.plan = lambda m: [(False, m)]
+    one.advance(20)
+    one_best = None
+    for _ in range(windows):
+        before = one.governor.state.copy()
+        one.advance(steps)
+        t = timing(one.governor.state - before)
+        if one_best is None or t["one_thread_step"] < one_best["one_thread_step"]:
+            one_best = t
+    s = loader.load(path).solver(outlets, threads=max_threads())
+    s.governor.plan = lambda m: [(True, m)]
+    s.advance(20)
+    best = None
+    for _ in range(windows):
+        before = s.governor.state.copy()
+        s.advance(steps)
+        delta = s.governor.state - before
+        t = timing(delta)
+        if best is None or t["step"] < best["step"]:
+            best = t
+    out = {k: v * 1e-6 for k, v in best.items() if k not in ("one_thread_step",
+                                                            "one_thread_shared",
+                                                            "regions_per_step",
+                                                            "blocks_cpu_share")}
+    out["regions_per_step"] = best["regions_per_step"]
+    out["blocks_cpu_share"] = best["blocks_cpu_share"]
+    out["one_thread_step"] = one_best["one_thread_step"] * 1e-6
+    out["one_thread_shared"] = one_best["one_thread_shared"] * 1e-6
+    out["one_thread_serial"] = out["one_thread_step"] - out["one_thread_shared"]
+    return out
 
 
 def local_time_stepping_gain(path: Path, steps: int = 2000) -> tuple[float, float]:
@@ -247,6 +299,15 @@ def main(quick: bool = False) -> int:
     figure("openbf_adan56_threads_speedup", one / many, "x", ".2f", scaled=False)
     for name, seconds in phase_profile(models / "adan56" / "adan56.yaml").items():
         figure(f"openbf_adan56_stage_{name}", seconds * 1e6, "us", ".1f")
+    if max_threads() >= 2:
+        for outlets in (None, "native"):
+            label = "fmu" if outlets is None else outlets
+            t = thread_timing(models / "adan56" / "adan56.yaml", outlets)
+            for name, value in t.items():
+                if name in ("regions_per_step", "blocks_cpu_share"):
+                    continue
+                figure(f"openbf_adan56_{label}_parallel_step_{name}", value * 1e6, "us", ".1f",
+                       scaled=False)
     if max_threads() >= 2:
         one, two, fraction = threads_under_load(models / "adan56" / "adan56.yaml",
                                                 600 if quick else 3000)

@@ -15,18 +15,21 @@ A step from ``t_n`` to ``t_{n+1} = t0 + (n + 1) dt``:
 3. every vessel's face fluxes and right-hand side, independently, with the stage update of its
    cells: on one thread, or as blocks of vessels on numba's threads (:func:`stage_threads`).
 
-Phase 1 and the ends joined to 0-D components (ports: an FMU instance is called from one
-thread only) run on one thread (:func:`port_ends`); the other ends and the junctions
-(:func:`local_ends`) depend on the edge states alone, so each vessel block finds the end states
-of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A junction
-whose vessels lie in two blocks is solved in both, from the same edge states by the same code:
-the same numbers, and no block waits for another. One thread or several, the numbers are the
-same bit for bit.
+Phase 1 and the ends joined to 0-D components (ports) run on one thread (:func:`port_ends`),
+except, on threads, the second stage's interface solves of the one-port components: each runs
+in the block of its port's vessel (:func:`stage_threads`; FMI allows different instances on
+different threads, one instance is called from one thread at a time); the other ends and the
+junctions (:func:`local_ends`) depend on the edge states alone, so each vessel block finds the
+end states of its own vessels at the start of its phase 3, on its own thread (:func:`stage`). A
+junction whose vessels lie in two blocks is solved in both, from the same edge states by the
+same code: the same numbers, and no block waits for another. One thread or several, the numbers
+are the same bit for bit.
 
 Time-dependent end data are passed as values at the step times of the chunk
 (``series[end, k]`` at ``t0 + (n0 + k) dt``), so that no Python runs inside the loop. Ends
 coupled to 0-D components (FMUs) exchange with them in the same phase
-(:mod:`cosim.numerics.ports`), and the components step after the vessels' update. The loop stops
+(:mod:`cosim.numerics.ports`), and the components step after the vessels' update (on threads,
+the one-port components in their vessels' blocks when they are many, :func:`commit`). The loop stops
 at the first failure and returns its status and place; the state then holds the last good step.
 The CFL condition ``dt max(|u| + sqrt(3) gamma)/dx <= cfl_limit`` is checked at every step
 before the update.
@@ -45,10 +48,16 @@ from cosim.numerics.codes import (
     DIAG_COURANT, DIAG_JUNCTION, DIAG_NEWTON, DIAG_NEWTON_MAX, END_JUNCTION, END_PERIODIC,
     END_PORT_P, END_PORT_Q, FAIL_AREA, FAIL_CFL, FAIL_COUPLING, FAIL_JUNCTION, FAIL_NEWTON, OK,
 )
+from cosim.numerics.clock import thread_cpu_ns, wall_ns
 from cosim.numerics.ends import commit_end, end_state
+from cosim.numerics.governor import (
+    G_BLOCK, G_COMMIT_MIN, G_CPU, G_CPU_NS, G_CPU_WALL_NS, G_KIND_NS, G_KIND_WORK_NS, G_ONE_PAR_NS,
+    G_REGION_NS, G_REGIONS, G_STEP_CPU, G_STEP_REGION, G_WORK_MAX_NS, G_WORK_NS, after_step,
+)
 from cosim.numerics.junctions import solve_junction
 from cosim.numerics.ports import (
-    CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_components, current_response,
+    CNT_ITER, CNT_MAX_ITER, MODE_LAGGED, NUM_X1, NUM_X2, commit_component, commit_components,
+    current_response,
     gather_inputs, port_input, port_volume_correction, sample_components, solve_interface,
 )
 from cosim.numerics.kinetic import (
@@ -80,8 +89,9 @@ def vessel_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
 @njit(cache=True)
 def port_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
     """Phase 1 and the ends joined to components: edge states of every vessel, then the state
-    at every port end, with the components' interface solve at the second stage; the other
-    ends are :func:`local_ends`. On one thread (FMU instances are not thread-safe).
+    at every port end, with the components' interface solve at the second stage (on threads,
+    ``work.parallel[0]``, that of the components of several ports only: the one-port ones are
+    solved in the blocks, :func:`stage_threads`); the other ends are :func:`local_ends`.
 
     Arguments and result as :func:`vessel_ends`.
     """
@@ -150,21 +160,42 @@ def port_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
         x = port_input(kind, side, a, u, law[v], A0[i], K[i], P0[i])
         ports.end_num[e, NUM_X1 if tau == 0.0 else NUM_X2] = x
     if tau > 0.0 and not lagged and not external:
+        in_blocks = work.parallel[0] != 0 and work.blocks.shape[0] > 2
+        r0 = wall_ns()
         for c in range(ports.comp_version.shape[0]):
-            st, it = solve_interface(c, ports, t_n, tau, off, law, A0, K, P0, rho, ends.kind,
-                                     ends.par, ends.st, eA, eU, endA, endU)
-            ports.comp_count[c, CNT_ITER] += it
-            if it > ports.comp_count[c, CNT_MAX_ITER]:
-                ports.comp_count[c, CNT_MAX_ITER] = it
+            if ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+                if in_blocks:
+                    continue        # solved in its vessel's block (stage_threads)
+                r0 = wall_ns()
+            st, v, where = interface(c, ports, t_n, tau, lay, ends, work)
             if st != OK:
-                e = ports.comp_end[ports.comp_ptr[c]]
-                if st == FAIL_NEWTON:
-                    e = ports.fail[3]
-                    return FAIL_NEWTON, e // 2, e % 2, rate
-                if st == FAIL_COUPLING:
-                    e = ports.fail[3]       # the end that moved most (ports.solve_interface)
-                return st, e // 2, c, rate
+                return st, v, where, rate
+            if ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+                one_thread_time(work.parallel, r0)
     return OK, -1, -1, rate
+
+
+@njit(cache=True)
+def interface(c, ports, t_n, tau, lay, ends, work):
+    """The second-stage interface solve of component c (:func:`cosim.numerics.ports.
+    solve_interface`) with its iterations counted; returns (status, vessel, where) as
+    :func:`port_ends` reports a failure: an end's Newton failure names the end's vessel and
+    side, any other the vessel of the component's first port and the component's index."""
+    st, it = solve_interface(c, ports, t_n, tau, lay.off, lay.law, lay.A0, lay.K, lay.P0,
+                             lay.rho, ends.kind, ends.par, ends.st, work.eA, work.eU, work.endA,
+                             work.endU)
+    ports.comp_count[c, CNT_ITER] += it
+    if it > ports.comp_count[c, CNT_MAX_ITER]:
+        ports.comp_count[c, CNT_MAX_ITER] = it
+    if st == OK:
+        return OK, -1, -1
+    e = ports.comp_end[ports.comp_ptr[c]]
+    if st == FAIL_NEWTON:
+        e = ports.fail[3]
+        return FAIL_NEWTON, e // 2, e % 2
+    if st == FAIL_COUPLING:
+        e = ports.fail[3]       # the end that moved most (ports.solve_interface)
+    return st, e // 2, c
 
 
 @njit(cache=True)
@@ -353,22 +384,165 @@ def stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt, second, v0, v1, b
     return OK, -1, -1, rate
 
 
+@njit(cache=True)
+def block_times(gov, nb, cpu, kind):
+    """After a parallel region of ``kind`` (0, 1: the first, second stage; 2: the commit):
+    the blocks' wall work (and CPU time, with ``cpu``) of it, ``gov[G_BLOCK + b]``
+    (``gov[G_BLOCK + nb + b]``), into the governor's sums."""
+    most = 0
+    for b in range(nb):
+        gov[G_WORK_NS] += gov[G_BLOCK + b]
+        gov[G_KIND_WORK_NS + kind] += gov[G_BLOCK + b]
+        most = max(most, gov[G_BLOCK + b])
+        if cpu:
+            gov[G_STEP_CPU] += gov[G_BLOCK + nb + b]
+            gov[G_CPU_NS] += gov[G_BLOCK + nb + b]
+            gov[G_CPU_WALL_NS] += gov[G_BLOCK + b]
+    gov[G_WORK_MAX_NS] += most
+
+
+@njit(cache=True)
+def one_thread_time(gov, r0):
+    """On one thread, after work that the blocks' threads would share (a stage's ends and
+    vessels, the one-port components' interface solves and commits), started at wall time
+    ``r0`` [ns]: its wall time into ``gov[G_ONE_PAR_NS]``."""
+    if gov.shape[0] > G_BLOCK:
+        gov[G_ONE_PAR_NS] += wall_ns() - r0
+
+
+@njit(cache=True)
+def region_time(gov, r0, kind):
+    """After a parallel region of ``kind`` (:func:`block_times`) started at wall time ``r0``
+    [ns]: its wall time into the governor's sums."""
+    if gov.shape[0] > G_BLOCK:
+        r = wall_ns() - r0
+        gov[G_KIND_NS + kind] += r
+        gov[G_STEP_REGION] += r
+        gov[G_REGION_NS] += r
+        gov[G_REGIONS] += 1
+
+
 @njit(cache=True, parallel=True)
-def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, dt, second):
-    """:func:`local_ends` then :func:`stage_block` over the vessel blocks ``work.blocks`` on
-    numba's threads (one block per thread); the failure one thread would meet first is
-    reported: an end or junction failure (the lowest rank) before any failure of phase 3, and
-    of those the first block's (in vessel order). The blocks' counters are added to
+def commit_threads(ports, t, dt, order, work):
+    """:func:`cosim.numerics.ports.commit_component` of every one-port component, each in the
+    block of its port's vessel, on numba's threads; the lowest failing component's status
+    into ``work.block_out[b, 0:2]`` (status, component; -1: none) of each block."""
+    blocks = work.blocks
+    out = work.block_out
+    nb = blocks.shape[0] - 1
+    gov = work.parallel
+    timed = gov.shape[0] >= G_BLOCK + 2 * nb
+    cpu = timed and gov[G_CPU] == 1
+    ncomp = ports.comp_version.shape[0]
+    for b in prange(nb):
+        w0 = wall_ns() if timed else 0
+        c0 = thread_cpu_ns() if cpu else 0
+        status = OK
+        first = -1
+        for c in range(ncomp):
+            p0 = ports.comp_ptr[c]
+            if ports.comp_ptr[c + 1] - p0 == 1 \
+                    and blocks[b] <= ports.comp_end[p0] // 2 < blocks[b + 1]:
+                st = commit_component(ports, c, t, dt, order)
+                if st != OK:
+                    status = st
+                    first = c
+                    break
+        out[b, 0] = status
+        out[b, 1] = first
+        if cpu:
+            gov[G_BLOCK + nb + b] = thread_cpu_ns() - c0
+        if timed:
+            gov[G_BLOCK + b] = wall_ns() - w0
+    if timed:
+        block_times(gov, nb, cpu, 2)
+
+
+@njit(cache=True)
+def commit(ports, t, dt, order, work):
+    """Step every component over the step (:func:`cosim.numerics.ports.commit_components`):
+    on threads (``work.parallel[0]``), with at least ``work.parallel[G_COMMIT_MIN]`` one-port
+    components, the components of several ports first, in order, on this thread, then the
+    one-port ones in their vessels' blocks (:func:`commit_threads`).
+    Returns the status; on a failure ``ports.fail[0]`` is the failing component (the lowest of
+    the blocks'; two components that fail in the same step in two blocks share the rest of
+    ``ports.fail``)."""
+    nb = work.blocks.shape[0] - 1
+    ncomp = ports.comp_version.shape[0]
+    single = 0
+    for c in range(ncomp):
+        single += ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1
+    least = work.parallel[G_COMMIT_MIN] if work.parallel.shape[0] > G_BLOCK else 2
+    if nb < 2 or work.parallel[0] == 0 or single < max(least, 2):
+        r0 = wall_ns()
+        st = commit_components(ports, t, dt, order)
+        if nb >= 2 and single >= max(least, 2) and work.parallel[0] == 0:
+            one_thread_time(work.parallel, r0)
+        return st
+    for c in range(ncomp):
+        if ports.comp_ptr[c + 1] - ports.comp_ptr[c] != 1:
+            st = commit_component(ports, c, t, dt, order)
+            if st != OK:
+                return st
+    r0 = wall_ns()
+    commit_threads(ports, t, dt, order, work)
+    region_time(work.parallel, r0, 2)
+    first = -1
+    status = OK
+    for b in range(nb):
+        if work.block_out[b, 0] != OK and (first < 0 or work.block_out[b, 1] < first):
+            first = int(work.block_out[b, 1])
+            status = int(work.block_out[b, 0])
+    if first >= 0:
+        ports.fail[0] = first
+    return status
+
+
+@njit(cache=True, parallel=True)
+def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, dt, second,
+                  ports, t_n, iface):
+    """Over the vessel blocks ``work.blocks`` on numba's threads (one block per thread): with
+    ``iface`` (the second stage of the implicit interface), the interface solves of the
+    one-port components whose port lies in the block's vessels (:func:`interface`: different
+    FMU instances, which FMI allows on different threads; a component of several ports, whose
+    joint solve shares scratch, is solved before, in :func:`port_ends`); then
+    :func:`local_ends` and :func:`stage_block`. The failure one thread would meet first is
+    reported: an interface failure (lowest component) before an end or junction failure (the
+    lowest rank) before any failure of phase 3, and of those the first block's (in vessel
+    order). (Two components that fail in the same step in two blocks share ``ports.fail``:
+    the message may then name the other's end.) The blocks' counters are added to
     ``work.diag`` (integers: the sums are exact in any order)."""
     blocks = work.blocks
     out = work.block_out
     nb = blocks.shape[0] - 1
+    gov = work.parallel
+    timed = gov.shape[0] >= G_BLOCK + 2 * nb
+    ncomp = ports.comp_version.shape[0]
+    cpu = timed and gov[G_CPU] == 1
     for b in prange(nb):
+        w0 = wall_ns() if timed else 0
+        c0 = thread_cpu_ns() if cpu else 0
         cnt = work.block_diag[b]
         for d in range(cnt.shape[0]):
             cnt[d] = 0.0
-        st, v, where, rank = local_ends(lay, ends, values, tau, work, blocks[b], blocks[b + 1],
-                                        b, cnt, False)
+        st = OK
+        v = -1
+        where = -1
+        rank = -1
+        if iface:
+            for c in range(ncomp):
+                p0 = ports.comp_ptr[c]
+                if ports.comp_ptr[c + 1] - p0 == 1 \
+                        and blocks[b] <= ports.comp_end[p0] // 2 < blocks[b + 1]:
+                    st, v, where = interface(c, ports, t_n, tau, lay, ends, work)
+                    if st != OK:
+                        rank = c
+                        break
+        if st == OK:
+            st, v, where, rank = local_ends(lay, ends, values, tau, work, blocks[b],
+                                            blocks[b + 1], b, cnt, False)
+            if st != OK and rank >= 0:
+                rank += ncomp
         rate = 0.0
         if st == OK:
             st, v, where, rate = stage_block(A, Q, Ain, Qin, lay, work, order, limiter, dt,
@@ -378,6 +552,12 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
         out[b, 2] = where
         out[b, 3] = rate
         out[b, 4] = rank
+        if cpu:
+            gov[G_BLOCK + nb + b] = thread_cpu_ns() - c0
+        if timed:
+            gov[G_BLOCK + b] = wall_ns() - w0
+    if timed:
+        block_times(gov, nb, cpu, 1 if second else 0)
     diag = work.diag
     for b in range(nb):
         diag[DIAG_NEWTON] += work.block_diag[b, DIAG_NEWTON]
@@ -399,24 +579,32 @@ def stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, order, limiter, 
 
 
 @njit(cache=True)
-def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second):
+def stage(A, Q, Ain, Qin, lay, ends, values, tau, work, sch, dt, second, ports, t_n):
     """A stage over the whole network after :func:`port_ends`: the other ends
     (:func:`local_ends`), then phase 3 and the update (:func:`stage_block`), on one thread or
     on the vessel blocks' threads (``work.parallel[0]``, set between calls; the numbers are the
-    same either way). ``values``, ``tau``: as :func:`vessel_ends`. Returns (status, vessel,
-    where, rate of the fast vessels [1/s])."""
+    same either way; on threads the one-port components' interface solves of the second stage
+    run in the blocks, see :func:`port_ends`). ``values``, ``tau``, ``t_n``: as
+    :func:`vessel_ends`. Returns (status, vessel, where, rate of the fast vessels [1/s])."""
     if work.blocks.shape[0] <= 2 or work.parallel[0] == 0:
         nv = lay.off.shape[0] - 1
+        r0 = wall_ns()
+        rate = 0.0
         st, v, where, _ = local_ends(lay, ends, values, tau, work, 0, nv, 0, work.diag, True)
-        if st != OK:
-            return st, v, where, 0.0
-        return stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter, dt, second, 0,
-                           nv, 0)
-    return stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order, sch.limiter,
-                         dt, second)
+        if st == OK:
+            st, v, where, rate = stage_block(A, Q, Ain, Qin, lay, work, sch.order, sch.limiter,
+                                             dt, second, 0, nv, 0)
+        one_thread_time(work.parallel, r0)
+        return st, v, where, rate
+    r0 = wall_ns()
+    iface = tau > 0.0 and ports.mode[0] != MODE_LAGGED and ports.mode[1] == 0
+    st, v, where, rate = stage_threads(A, Q, Ain, Qin, lay, ends, values, tau, work, sch.order,
+                                       sch.limiter, dt, second, ports, t_n, iface)
+    region_time(work.parallel, r0, 1 if second else 0)
+    return st, v, where, rate
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0, sample_every,
             sample_offset, plan, samples, comp_samples):
     """Advance (A, Q) in place by n_steps steps of size dt, from t = t_start + n0 dt.
@@ -431,8 +619,10 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
     Returns (status, steps taken, vessel, where, value); ``value`` is the largest
     (|u| + sqrt3 gamma)/dx [1/s] for a CFL failure, the failing area [m^2] when an updated
     area leaves its tube law's range, NaN otherwise. ``samples[:(sample_offset + steps taken)
-    // sample_every]`` are written (a failure while sampling leaves that step's sample out: its state is kept
-    for the error message, but the step is not counted).
+    // sample_every]`` are written (a failure while sampling leaves that step's sample out: its
+    state is kept for the error message, but the step is not counted).
+    Runs without the GIL (``nogil``): an FMU called from a block's thread may call its logger,
+    a Python callback, which then takes the GIL.
     """
     nc = A.shape[0]
     ne = ends.kind.shape[0]
@@ -445,7 +635,11 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
     has_vein = False
     for v in range(off.shape[0] - 1):
         has_vein |= lay.law[v] != ARTERY
+    gov = work.parallel
+    governed = gov.shape[0] > G_BLOCK
     for k in range(n_steps):
+        t_step = wall_ns()
+        on_threads = gov[0] != 0 and work.blocks.shape[0] > 2
         t_n = t_start + (n0 + k) * dt
         st = gather_inputs(ports, k)
         if st != OK:
@@ -455,7 +649,8 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
                                        ports)
         if st != OK:
             return st, k, v, where, math.nan
-        st, v, where, r3 = stage(A, Q, A, Q, lay, ends, series[:, k], 0.0, work, sch, dt, False)
+        st, v, where, r3 = stage(A, Q, A, Q, lay, ends, series[:, k], 0.0, work, sch, dt, False,
+                                 ports, t_n)
         if st != OK:
             return st, k, v, where, math.nan
         courant = dt * max(rate, r3)
@@ -471,7 +666,7 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
             if st != OK:
                 return st, k, v, where, math.nan
             st, v, where, _ = stage(A, Q, A1, Q1, lay, ends, series[:, k + 1], dt, work, sch,
-                                    dt, True)
+                                    dt, True, ports, t_n)
             if st != OK:
                 return st, k, v, where, math.nan
             for e in range(ne):
@@ -486,7 +681,7 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
                             and math.isfinite(Q1[i])):
                         return FAIL_AREA, k, vv, i - off[vv], A1[i]
         if not external:
-            st = commit_components(ports, t_n, dt, sch.order)
+            st = commit(ports, t_n, dt, sch.order, work)
             if st != OK:
                 c = ports.fail[0]
                 return st, k, ports.comp_end[ports.comp_ptr[c]] // 2, c, math.nan
@@ -504,6 +699,8 @@ def advance(A, Q, lay, ends, series, sch, work, ports, dt, n_steps, t_start, n0,
             commit_end(ends.kind[e], -1.0 if e % 2 == 0 else 1.0, ends.par[e], ends.st[e],
                        qsum[e], dt)
             work.vol[e] += dt * qsum[e]
+        if governed:
+            after_step(gov, wall_ns() - t_step, on_threads)
         if sample_every > 0 and (sample_offset + k + 1) % sample_every == 0:
             st, v, where, _ = vessel_ends(A, Q, lay, ends, series[:, k + 1], 0.0, t_n + dt, sch,
                                           work, ports)

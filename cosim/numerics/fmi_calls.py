@@ -7,7 +7,8 @@ their FMI 3.0 equivalents) directly, through the function addresses of
 :mod:`cosim.fmi.functions`, which lists the functions of each slot). An address is an ``int64``
 argument of the kernel, so the machine code does not depend on where a library was loaded and
 stays cacheable. Each call here costs a few nanoseconds beyond the FMU's own work (a
-Python-level fmpy call costs microseconds).
+Python-level fmpy call costs microseconds); the functions are inlined into their callers, so
+that a call passes no array structures beyond the C call's own arguments.
 
 Every pointer argument (instance, value-reference and value arrays, FMU-state handles) is passed
 as an integer address; C ``bool`` arguments are passed as 32-bit integers (0 or 1), which the
@@ -127,7 +128,7 @@ _SEED = 48        # the seed, 1
 _DERIV = 56       # the derivative
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_set(version, fn, inst, vr, value, scratch):
     """Set one real input (value reference ``vr``) to ``value``. ``scratch``: float64[8]
     work array (slots 0-1 hold the value and the reference)."""
@@ -139,7 +140,7 @@ def fmi_set(version, fn, inst, vr, value, scratch):
     return _c_p_p_n_p_n(fn[FN_SET], inst, base + _VR, 1, base + _VALUE, 1)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_get(version, fn, inst, vr, scratch):
     """Read one real variable; returns (status, value)."""
     base = scratch.ctypes.data
@@ -164,7 +165,7 @@ def _real_array_call(version, f, inst, vrs, values, lo, n):
     return _c_p_p_n_p_n(f, inst, vr, n, val, n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_set_many(version, fn, inst, vrs, values, lo, n):
     """Set ``n`` real inputs in one call: value references ``vrs[lo:lo+n]`` (uint32 array) to
     ``values[lo:lo+n]`` (float64 array); FMI passes arrays (``fmi2SetReal(c, vr, nvr,
@@ -172,14 +173,14 @@ def fmi_set_many(version, fn, inst, vrs, values, lo, n):
     return _real_array_call(version, fn[FN_SET], inst, vrs, values, lo, n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_get_many(version, fn, inst, vrs, values, lo, n):
     """Read ``n`` real variables in one call: value references ``vrs[lo:lo+n]`` (uint32) into
     ``values[lo:lo+n]``. Returns the status."""
     return _real_array_call(version, fn[FN_GET], inst, vrs, values, lo, n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_step(version, fn, inst, t, h, scratch):
     """One communication step from ``t`` [s] of size ``h`` [s]; returns the status. An FMI 3.0
     step that returns early (``earlyReturn``) or asks to terminate counts as Discard."""
@@ -194,20 +195,20 @@ def fmi_step(version, fn, inst, t, h, scratch):
     return st
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_get_state(version, fn, inst, handle_cell):
     """Save the FMU state into the handle stored in ``handle_cell`` (int64[1]; 0 allocates a
     new state, which the FMU then reuses on the next call)."""
     return _c_p_p(fn[FN_GET_STATE], inst, handle_cell.ctypes.data)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_set_state(version, fn, inst, handle):
     """Restore the FMU state saved in ``handle``."""
     return _c_p_p(fn[FN_SET_STATE], inst, handle)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fmi_derivative(version, fn, inst, vr_out, vr_in, scratch):
     """d(out)/d(in) by the FMU's directional derivative; returns (status, value)."""
     base = scratch.ctypes.data

@@ -160,7 +160,7 @@ from cosim.numerics.ends import end_state
 from cosim.numerics.fmi_calls import (
     fmi_derivative, fmi_get, fmi_get_many, fmi_get_state, fmi_set_many, fmi_set_state, fmi_step,
 )
-from cosim.physics.tube_laws import pressure
+from cosim.physics.tube_laws import ARTERY, pressure
 
 # interface numbers of a port end (rows of PortData.end_num)
 NUM_X_REF = 0      # input at the last communication point
@@ -233,6 +233,9 @@ REMEASURE_AFTER = 8  # trials in one step after which J is measured again (n > 1
 JOINT_RTOL = 1e-12  # joint end solve: |E(a(x)) - x| <= JOINT_RTOL * max(|x|, scale)
 JOINT_MAX = 20      # Newton iterations of the joint end solve before FAIL_COUPLING
 JOINT_FD = 1e-6     # relative step of the ends' response dx/da
+PORT_NEWTON_RTOL = 1e-13  # an artery port end's Newton in A^(1/4) stops at |dz| <= this * z
+PORT_NEWTON_MAX = 12      # ... or falls back to the general end Newton after this many steps
+PORT_NEWTON_MOVE = 0.02   # ... or when z moved by more than this fraction of its start
 
 # what failed in a FAIL_COUPLING (PortData.fail[1])
 ACCEPT_RECHECK = 8  # a non-linear component iterates in full (no predictor, no one-trial
@@ -616,19 +619,84 @@ def _solve_small(M, b, n, work):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _artery_port_end(kind, side, a_edge, u_edge, a_start, A0, K, P0, rho, y0, slope, ref):
+    """The end state (A*, u*) of an artery end at a port with the affine condition
+    y = y0 + slope (x - ref), by Newton's method in ``z = A^(1/4)`` from ``a_start`` (the
+    end's last state). In ``z`` the artery's relations are polynomials: with
+    ``c4 = 4 sqrt(beta / (2 rho))``, ``z0 = A0^(1/4)`` and the outgoing invariant
+    ``W = u_e + side c4 (A_e^(1/4) - z0)`` (:func:`cosim.numerics.ends.end_state`),
+
+        u(z) = W - side c4 (z - z0),   q(z) = side z^4 u(z)  [m^3/s, into the component],
+        p(z) = P0 + beta (z^2 - z0^2)  [Pa],
+
+    and the condition is ``f(z) = p(z) - y0 - slope (q(z) - ref) = 0`` (PORT_P) or
+    ``f(z) = q(z) - y0 - slope (p(z) - ref) = 0`` (PORT_Q): the same equation as the general
+    Newton in ``A`` solves, without its square roots. Stops when the update is below
+    ``PORT_NEWTON_RTOL`` of ``z`` (quadratic convergence: the error is then far below
+    round-off). The answer is the general Newton's: it is subcritical (``u^2 < c^2 =
+    beta z^2 / (2 rho)``), and on the subcritical branch ``dq/dz = 4 z^3 (side u - c) < 0``,
+    so ``f`` is monotone there for ``slope >= 0`` and has one subcritical root. Returns
+    (A*, u*, converged); not converged (the caller then takes the general Newton) after
+    ``PORT_NEWTON_MAX`` iterations, on a non-finite value or ``z <= 0``, an answer that is
+    not subcritical or that moved ``z`` by more than ``PORT_NEWTON_MOVE`` (a step's change is
+    far less: the general Newton decides such a case)."""
+    c4 = 4.0 * math.sqrt(0.5 * K / rho)
+    sA0 = math.sqrt(A0)
+    z0 = math.sqrt(sA0)
+    W = u_edge + side * c4 * (math.sqrt(math.sqrt(a_edge)) - z0)
+    z_start = math.sqrt(math.sqrt(a_start))
+    z = z_start
+    for _ in range(PORT_NEWTON_MAX):
+        z2 = z * z
+        z4 = z2 * z2
+        u = W - side * c4 * (z - z0)
+        q = side * z4 * u
+        dq = side * 4.0 * z2 * z * u - c4 * z4
+        p = P0 + K * (z2 - sA0)
+        dp = 2.0 * K * z
+        if kind == END_PORT_P:
+            f = p - y0 - slope * (q - ref)
+            df = dp - slope * dq
+        else:
+            f = q - y0 - slope * (p - ref)
+            df = dq - slope * dp
+        dz = f / df
+        if not math.isfinite(dz):
+            return a_start, math.nan, False
+        z -= dz
+        if not (z > 0.0):
+            return a_start, math.nan, False
+        if abs(dz) <= PORT_NEWTON_RTOL * z:
+            u = W - side * c4 * (z - z0)
+            if (abs(z - z_start) > PORT_NEWTON_MOVE * z_start
+                    or u * u * (2.0 * rho) >= K * z * z):
+                return a_start, math.nan, False
+            z2 = z * z
+            return z2 * z2, u, True
+    return a_start, math.nan, False
+
+
+@njit(cache=True, inline="always")
 def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
                   end_st, eA, eU, endA, endU):
     """Solve vessel end e with the affine condition y = a_int + slope (x - ref); its end state
-    into endA, endU. Returns (input x at the end, converged)."""
+    into endA, endU (an artery end by :func:`_artery_port_end` from its last state, the
+    general Newton of :func:`cosim.numerics.ends.end_state` otherwise or if that fails).
+    Returns (input x at the end, converged)."""
     end_par[e, PAR_A] = a_int
     end_par[e, PAR_SLOPE] = slope
     end_par[e, PAR_REF] = ref
     v = e // 2
     side = -1.0 if e % 2 == 0 else 1.0
     i = off[v] if e % 2 == 0 else off[v + 1] - 1
-    a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i], rho,
-                            end_par[e], end_st[e], 0.0, dt)
+    ok = False
+    if law[v] == ARTERY and endA[e] > 0.0:
+        a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], endA[e], A0[i], K[i], P0[i],
+                                    rho, a_int, slope, ref)
+    if not ok:
+        a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i],
+                                rho, end_par[e], end_st[e], 0.0, dt)
     if not ok:
         return math.nan, False
     endA[e] = a
@@ -736,26 +804,39 @@ def joint_ends(ports, c, J, dt, off, law, A0, K, P0, rho, end_kind, end_par, end
     return FAIL_COUPLING
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par, end_st,
                     eA, eU, endA, endU):
     """Second-stage interface solve of component c (see the module doc): trial steps from t
     over dt with rollback, the component's Jacobian J kept up to date and its ends solved
     jointly with the affine model of the last trial, until the port inputs settle. Sets the
-    end states of c's ports. Returns (status, iterations)."""
+    end states of c's ports. Returns (status, iterations).
+
+    Inlined into its caller: a one-port component settled affine, on a step that is not a
+    recheck, takes :func:`_affine_one_port` there (the call of the general
+    :func:`_solve_interface` passes every array of the ports and the layout: ``perf`` showed
+    that passing to cost more than the port's whole work)."""
+    p0 = ports.comp_ptr[c]
+    info = ports.comp_jinfo[c]
+    if (ports.comp_ptr[c + 1] - p0 == 1 and info[JI_DT] == dt and info[JI_VALID] == 1.0
+            and info[JI_SETTLED] >= AFFINE_STEPS
+            and ports.comp_count[c, CNT_STEPS] % AFFINE_RECHECK != 0):
+        return _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+                                end_st, eA, eU, endA, endU)
+    return _solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+                            end_st, eA, eU, endA, endU)
+
+
+@njit(cache=True)
+def _solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par, end_st,
+                     eA, eU, endA, endU):
+    """:func:`solve_interface`, every case (the module doc's algorithm)."""
     p0 = ports.comp_ptr[c]
     p1 = ports.comp_ptr[c + 1]
     n = p1 - p0
     if n == 0:                  # no port: nothing to solve (its inputs are set at commit)
         return OK, 0
     cnt = ports.comp_count[c]
-    st = fmi_get_state(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
-                       ports.comp_state[c, 0:1])
-    cnt[CNT_CALLS] += 1
-    if st >= 2:
-        return _failed(ports, c, CALL_GET_STATE, st), 0
-    J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
-    W = ports.comp_jac[ports.comp_jptr[c] + n * n:ports.comp_jptr[c + 1]]
     info = ports.comp_jinfo[c]
     same_dt = info[JI_DT] == dt
     if not same_dt:             # the stepped response, and so J, depend on dt
@@ -765,6 +846,13 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
         if n > 1:
             info[JI_VALID] = 0
     affine = cnt[CNT_STEPS] % AFFINE_RECHECK != 0 and info[JI_SETTLED] >= AFFINE_STEPS
+    st = fmi_get_state(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
+                       ports.comp_state[c, 0:1])
+    cnt[CNT_CALLS] += 1
+    if st >= 2:
+        return _failed(ports, c, CALL_GET_STATE, st), 0
+    J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
+    W = ports.comp_jac[ports.comp_jptr[c] + n * n:ports.comp_jptr[c + 1]]
     # a non-linear component starts from the predictor x_1 + (x_2 - x_1 of the last step),
     # and may stop after one trial (module doc), except every ACCEPT_RECHECK steps
     predicted = (not affine and info[JI_NONLIN] == 1.0 and info[JI_VALID] == 1.0 and same_dt
@@ -840,6 +928,45 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
 
 
 @njit(cache=True, inline="always")
+def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par, end_st,
+                     eA, eU, endA, endU):
+    """:func:`solve_interface` of a one-port component whose response is settled affine, on a
+    step that is not a recheck: what the full path does in this case, without its loops and
+    tests. Save the FMU state, one trial at x_1 (set, doStep, get, restore: ``y_1``), the end
+    solved with ``y = y_1 + J (x - x_1)`` (exact for an affine response), the trial kept as
+    the commit's prediction point (NUM_X_PREV, NUM_Y_PREV; JI_PREDICT). Returns
+    (status, 1)."""
+    cnt = ports.comp_count[c]
+    st = fmi_get_state(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
+                       ports.comp_state[c, 0:1])
+    cnt[CNT_CALLS] += 1
+    if st >= 2:
+        return _failed(ports, c, CALL_GET_STATE, st), 0
+    e = ports.comp_end[ports.comp_ptr[c]]
+    num = ports.end_num[e]
+    x = num[NUM_X1]
+    num[NUM_X_TRIAL] = x
+    info = ports.comp_jinfo[c]
+    info[JI_PREDICT] = 0
+    st = _trial(ports, c, t, dt)
+    if st != OK:
+        return st, 1
+    y = num[NUM_Y_TRIAL]
+    x_e, ok = _end_response(e, y, ports.comp_jac[ports.comp_jptr[c]], x, dt, off, law, A0, K,
+                            P0, rho, end_kind, end_par, end_st, eA, eU, endA, endU)
+    if not ok:
+        ports.fail[0] = c
+        ports.fail[3] = e
+        return FAIL_NEWTON, 1
+    num[NUM_X2] = x_e
+    num[NUM_X_PREV] = x
+    num[NUM_Y_PREV] = y
+    num[NUM_X_TRIAL] = x_e
+    info[JI_PREDICT] = 1
+    return OK, 1
+
+
+@njit(cache=True, inline="always")
 def _keep_predictor(ports, c, same_dt):
     """After the interface solve of component c: the error of this step's predictor
     x_1 + NUM_DX_PREV (x_1 alone after a change of dt) against the answer x_2, relative to the
@@ -855,7 +982,7 @@ def _keep_predictor(ports, c, same_dt):
     ports.comp_jinfo[c, JI_PRED_ERR] = err
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def commit_components(ports, t, dt, order):
     """Step every component from t by dt with the inputs its ports delivered over the step
     (x_1, or (x_1 + x_2)/2 for order 2); the outputs and the feedthrough become the reference

@@ -184,7 +184,9 @@ NUM_OUT_F = 16     # factor from the FMU's output variable to the port output (l
 NUM_V_PREV = 17    # the FMU's port volume (its integral of the port flow) at the last commit
 NUM_MOVED = 18     # volume the component took in through the port over the last commit [m^3]
 NUM_DX_PREV = 19   # x_2 - x_1 of the last step (the predictor of a non-linear component)
-NUM_SIZE = 20
+NUM_A_RATIO = 20   # A_2 / A_1 of the end's areas at the two stages of the last fast-path step
+                   # (the start of the next one's end Newton: A_1 times it; 0: none)
+NUM_SIZE = 21
 
 # the Jacobian of a component (rows of PortData.comp_jinfo)
 JI_DT = 0          # the step size the Jacobian J belongs to
@@ -679,11 +681,11 @@ def _artery_port_end(kind, side, a_edge, u_edge, a_start, A0, K, P0, rho, y0, sl
 
 @njit(cache=True, inline="always")
 def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
-                  end_st, eA, eU, endA, endU):
+                  end_st, eA, eU, endA, endU, a_start=0.0):
     """Solve vessel end e with the affine condition y = a_int + slope (x - ref); its end state
-    into endA, endU (an artery end by :func:`_artery_port_end` from its last state, the
-    general Newton of :func:`cosim.numerics.ends.end_state` otherwise or if that fails).
-    Returns (input x at the end, converged)."""
+    into endA, endU (an artery end by :func:`_artery_port_end` from ``a_start``, default its
+    last state endA[e]; the general Newton of :func:`cosim.numerics.ends.end_state` otherwise
+    or if that fails). Returns (input x at the end, converged)."""
     end_par[e, PAR_A] = a_int
     end_par[e, PAR_SLOPE] = slope
     end_par[e, PAR_REF] = ref
@@ -691,9 +693,11 @@ def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, 
     side = -1.0 if e % 2 == 0 else 1.0
     i = off[v] if e % 2 == 0 else off[v + 1] - 1
     ok = False
-    if law[v] == ARTERY and endA[e] > 0.0:
-        a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], endA[e], A0[i], K[i], P0[i],
-                                    rho, a_int, slope, ref)
+    if a_start <= 0.0:
+        a_start = endA[e]
+    if law[v] == ARTERY and a_start > 0.0:
+        a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], a_start, A0[i], K[i],
+                                    P0[i], rho, a_int, slope, ref)
     if not ok:
         a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i],
                                 rho, end_par[e], end_st[e], 0.0, dt)
@@ -933,7 +937,9 @@ def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_pa
     """:func:`solve_interface` of a one-port component whose response is settled affine, on a
     step that is not a recheck: what the full path does in this case, without its loops and
     tests. Save the FMU state, one trial at x_1 (set, doStep, get, restore: ``y_1``), the end
-    solved with ``y = y_1 + J (x - x_1)`` (exact for an affine response), the trial kept as
+    solved with ``y = y_1 + J (x - x_1)`` (exact for an affine response; its Newton started
+    from the first stage's end area times the last step's ratio of the two stages' areas,
+    NUM_A_RATIO, which changes by O(dt^2) from step to step), the trial kept as
     the commit's prediction point (NUM_X_PREV, NUM_Y_PREV; JI_PREDICT). Returns
     (status, 1)."""
     cnt = ports.comp_count[c]
@@ -952,12 +958,15 @@ def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_pa
     if st != OK:
         return st, 1
     y = num[NUM_Y_TRIAL]
+    a_1 = endA[e]               # the end's state at the first stage of this step
     x_e, ok = _end_response(e, y, ports.comp_jac[ports.comp_jptr[c]], x, dt, off, law, A0, K,
-                            P0, rho, end_kind, end_par, end_st, eA, eU, endA, endU)
+                            P0, rho, end_kind, end_par, end_st, eA, eU, endA, endU,
+                            a_1 * num[NUM_A_RATIO])
     if not ok:
         ports.fail[0] = c
         ports.fail[3] = e
         return FAIL_NEWTON, 1
+    num[NUM_A_RATIO] = endA[e] / a_1 if a_1 > 0.0 else 0.0
     num[NUM_X2] = x_e
     num[NUM_X_PREV] = x
     num[NUM_Y_PREV] = y

@@ -129,6 +129,37 @@ output. Every ``AFFINE_RECHECK`` steps two steps cost more: the one whose commit
 kept-step count to a multiple of ``AFFINE_RECHECK`` reads ``D`` (one call per port: 8 for one
 port), and the next one, the recheck, makes a second trial and reads its commit's outputs (12).
 
+*The one-port affine fast path*. :func:`solve_interface` is inlined into its caller and takes
+:func:`_affine_one_port` for a one-port component settled affine on a step that is not a
+recheck: the affine step above (get state, one trial at ``x_1``, the end solved with
+``y = y_1 + J (x - x_1)``, the trial kept as the commit's prediction point) without the loops,
+Jacobian bookkeeping and convergence tests of the general path (:func:`_solve_interface`,
+which every other case takes: several ports, non-linear, the start, a new dt, rechecks);
+:func:`commit_components` and the FMI calls are inlined too. The reason is the calling
+convention: numba passes every array of a non-inlined call's arguments as its separate fields
+(``ports`` alone is 31 arrays), and ``perf`` showed the pushes of those ~300 words for
+``solve_interface`` and ``commit_components`` costing more than the port's whole work. An artery
+end at a port is solved by Newton's method in ``z = A^(1/4)`` (:func:`_artery_port_end`), where
+the tube law, the characteristic and the flow are polynomials (no square roots in the loop),
+started from the end's first-stage area times the last step's ratio of its two stages' areas
+(``NUM_A_RATIO``): the same subcritical root as the general Newton of
+:func:`cosim.numerics.ends.end_state` (which veins and any case the fast Newton declines take),
+to round-off. On the RCR benchmark the exchange went from 0.59 to 0.25 us a step, the 7 FMI
+calls alone taking 0.14 (``benchmarks/coupling.py``).
+
+*Why the trial stays* (issue 19 asked whether the known affine map could replace it). The
+response over the step from ``t_n`` is ``Y_n(x) = Y_n(x_1) + J (x - x_1)``; ``J`` is known, but
+the intercept ``Y_n(x_1)`` is set by the FMU's state at ``t_n``, of which the master sees only
+the port outputs (and volumes) the commit returned. A component with one state (the RCR's
+``P_C``) would have its next intercept in closed form from the last commit's output, but a
+black-box FMU does not say that it is one: the beds, the splanchnic circulation and the liver
+have several compartments, whose free response over the next step is a combination of states
+that one output at one time does not determine; identifying it from the output history (a
+linear recurrence of the state's order) is a model of the model, exact only for a
+time-invariant component with constant non-port inputs (waveform inputs break it) and wrong
+without notice between rechecks. The trial costs 4 of the 7 calls (get state, set, doStep,
+get, set state less the commit's set and doStep: about 70 ns on the RCR): it is kept.
+
 *Lagged* (explicit) exchange, for FMUs that cannot save their state: both stages see the
 response at the last communication point, ``y = y_n + D (x - x_n)``, and only the commit steps
 the FMU (no trial, no rollback). What is lagged is the component's state over the step (for an

@@ -141,8 +141,8 @@ convention: numba passes every array of a non-inlined call's arguments as its se
 ``solve_interface`` and ``commit_components`` costing more than the port's whole work. An artery
 end at a port is solved by Newton's method in ``z = A^(1/4)`` (:func:`_artery_port_end`), where
 the tube law, the characteristic and the flow are polynomials (no square roots in the loop),
-started from the end's first-stage area times the last step's ratio of its two stages' areas
-(``NUM_A_RATIO``): the same subcritical root as the general Newton of
+started from the last step's answer moved as the end's first-stage area moved since
+(``NUM_Z2_PREV``, ``NUM_A1_PREV``): the same subcritical root as the general Newton of
 :func:`cosim.numerics.ends.end_state` (which veins and any case the fast Newton declines take),
 to round-off. On the RCR benchmark the exchange went from 0.59 to 0.25 us a step, the 7 FMI
 calls alone taking 0.14 (``benchmarks/coupling.py``).
@@ -215,9 +215,9 @@ NUM_OUT_F = 16     # factor from the FMU's output variable to the port output (l
 NUM_V_PREV = 17    # the FMU's port volume (its integral of the port flow) at the last commit
 NUM_MOVED = 18     # volume the component took in through the port over the last commit [m^3]
 NUM_DX_PREV = 19   # x_2 - x_1 of the last step (the predictor of a non-linear component)
-NUM_A_RATIO = 20   # A_2 / A_1 of the end's areas at the two stages of the last fast-path step
-                   # (the start of the next one's end Newton: A_1 times it; 0: none)
-NUM_SIZE = 21
+NUM_Z2_PREV = 20   # A_2^(1/4) of the end's second-stage area at the last fast-path step ...
+NUM_A1_PREV = 21   # ... and its first-stage area A_1 then (the next one's Newton start; 0: none)
+NUM_SIZE = 22
 
 # the Jacobian of a component (rows of PortData.comp_jinfo)
 JI_DT = 0          # the step size the Jacobian J belongs to
@@ -653,9 +653,9 @@ def _solve_small(M, b, n, work):
 
 
 @njit(cache=True, inline="always")
-def _artery_port_end(kind, side, a_edge, u_edge, a_start, A0, K, P0, rho, y0, slope, ref):
+def _artery_port_end(kind, side, a_edge, u_edge, z_start, A0, K, P0, rho, y0, slope, ref):
     """The end state (A*, u*) of an artery end at a port with the affine condition
-    y = y0 + slope (x - ref), by Newton's method in ``z = A^(1/4)`` from ``a_start`` (the
+    y = y0 + slope (x - ref), by Newton's method in ``z = A^(1/4)`` from ``z_start`` (from the
     end's last state). In ``z`` the artery's relations are polynomials: with
     ``c4 = 4 sqrt(beta / (2 rho))``, ``z0 = A0^(1/4)`` and the outgoing invariant
     ``W = u_e + side c4 (A_e^(1/4) - z0)`` (:func:`cosim.numerics.ends.end_state`),
@@ -678,7 +678,6 @@ def _artery_port_end(kind, side, a_edge, u_edge, a_start, A0, K, P0, rho, y0, sl
     sA0 = math.sqrt(A0)
     z0 = math.sqrt(sA0)
     W = u_edge + side * c4 * (math.sqrt(math.sqrt(a_edge)) - z0)
-    z_start = math.sqrt(math.sqrt(a_start))
     z = z_start
     for _ in range(PORT_NEWTON_MAX):
         z2 = z * z
@@ -696,27 +695,27 @@ def _artery_port_end(kind, side, a_edge, u_edge, a_start, A0, K, P0, rho, y0, sl
             df = dq - slope * dp
         dz = f / df
         if not math.isfinite(dz):
-            return a_start, math.nan, False
+            return math.nan, math.nan, False
         z -= dz
         if not (z > 0.0):
-            return a_start, math.nan, False
+            return math.nan, math.nan, False
         if abs(dz) <= PORT_NEWTON_RTOL * z:
             u = W - side * c4 * (z - z0)
             if (abs(z - z_start) > PORT_NEWTON_MOVE * z_start
                     or u * u * (2.0 * rho) >= K * z * z):
-                return a_start, math.nan, False
+                return math.nan, math.nan, False
             z2 = z * z
             return z2 * z2, u, True
-    return a_start, math.nan, False
+    return math.nan, math.nan, False
 
 
 @njit(cache=True, inline="always")
 def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
-                  end_st, eA, eU, endA, endU, a_start=0.0):
+                  end_st, eA, eU, endA, endU, z_start=0.0):
     """Solve vessel end e with the affine condition y = a_int + slope (x - ref); its end state
-    into endA, endU (an artery end by :func:`_artery_port_end` from ``a_start``, default its
-    last state endA[e]; the general Newton of :func:`cosim.numerics.ends.end_state` otherwise
-    or if that fails). Returns (input x at the end, converged)."""
+    into endA, endU (an artery end by :func:`_artery_port_end` from ``z_start``, default its
+    last state endA[e]^(1/4); the general Newton of :func:`cosim.numerics.ends.end_state`
+    otherwise or if that fails). Returns (input x at the end, converged)."""
     end_par[e, PAR_A] = a_int
     end_par[e, PAR_SLOPE] = slope
     end_par[e, PAR_REF] = ref
@@ -724,11 +723,12 @@ def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, 
     side = -1.0 if e % 2 == 0 else 1.0
     i = off[v] if e % 2 == 0 else off[v + 1] - 1
     ok = False
-    if a_start <= 0.0:
-        a_start = endA[e]
-    if law[v] == ARTERY and a_start > 0.0:
-        a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], a_start, A0[i], K[i],
-                                    P0[i], rho, a_int, slope, ref)
+    if law[v] == ARTERY:
+        if not (z_start > 0.0) and endA[e] > 0.0:
+            z_start = math.sqrt(math.sqrt(endA[e]))
+        if z_start > 0.0:
+            a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], z_start, A0[i], K[i],
+                                        P0[i], rho, a_int, slope, ref)
     if not ok:
         a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i],
                                 rho, end_par[e], end_st[e], 0.0, dt)
@@ -968,9 +968,10 @@ def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_pa
     """:func:`solve_interface` of a one-port component whose response is settled affine, on a
     step that is not a recheck: what the full path does in this case, without its loops and
     tests. Save the FMU state, one trial at x_1 (set, doStep, get, restore: ``y_1``), the end
-    solved with ``y = y_1 + J (x - x_1)`` (exact for an affine response; its Newton started
-    from the first stage's end area times the last step's ratio of the two stages' areas,
-    NUM_A_RATIO, which changes by O(dt^2) from step to step), the trial kept as
+    solved with ``y = y_1 + J (x - x_1)`` (exact for an affine response; its Newton in
+    ``z = A^(1/4)`` started from the last such step's answer ``z_2`` moved as the first-stage
+    area moved since, ``z_2 (A_1 / A_1,prev)^(1/4)``: the ratio ``z_2 / z_1`` changes by
+    O(dt^2) from step to step), the trial kept as
     the commit's prediction point (NUM_X_PREV, NUM_Y_PREV; JI_PREDICT). Returns
     (status, 1)."""
     cnt = ports.comp_count[c]
@@ -989,15 +990,21 @@ def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_pa
     if st != OK:
         return st, 1
     y = num[NUM_Y_TRIAL]
-    a_1 = endA[e]               # the end's state at the first stage of this step
+    # the Newton's start: z_2 of the last such step times (A_1 / A_1 then)^(1/4), the fourth
+    # root by its series to second order (the ratio is 1 + O(dt): the error is O(dt^3))
+    a_1 = endA[e]               # the end's area at the first stage of this step
+    z_start = 0.0
+    if num[NUM_A1_PREV] > 0.0:
+        eps = a_1 / num[NUM_A1_PREV] - 1.0
+        z_start = num[NUM_Z2_PREV] * (1.0 + eps * (0.25 - 0.09375 * eps))
     x_e, ok = _end_response(e, y, ports.comp_jac[ports.comp_jptr[c]], x, dt, off, law, A0, K,
-                            P0, rho, end_kind, end_par, end_st, eA, eU, endA, endU,
-                            a_1 * num[NUM_A_RATIO])
+                            P0, rho, end_kind, end_par, end_st, eA, eU, endA, endU, z_start)
     if not ok:
         ports.fail[0] = c
         ports.fail[3] = e
         return FAIL_NEWTON, 1
-    num[NUM_A_RATIO] = endA[e] / a_1 if a_1 > 0.0 else 0.0
+    num[NUM_A1_PREV] = a_1
+    num[NUM_Z2_PREV] = math.sqrt(math.sqrt(endA[e]))
     num[NUM_X2] = x_e
     num[NUM_X_PREV] = x
     num[NUM_Y_PREV] = y

@@ -46,8 +46,8 @@ def test_the_artery_port_newton_agrees_with_the_general_one_to_round_off(kind):
         a_ref, u_ref, _, ok_ref = end_state(kind, side, A_e, u_e, ARTERY, A0, beta, P0, RHO,
                                             par, np.zeros(4), 0.0, 1e-4)
         for start in (A_e, 1.01 * a_ref, 0.97 * a_ref):
-            a, u, ok = _artery_port_end(kind, side, A_e, u_e, start, A0, beta, P0, RHO, y0,
-                                        slope, ref)
+            a, u, ok = _artery_port_end(kind, side, A_e, u_e, start ** 0.25, A0, beta, P0, RHO,
+                                        y0, slope, ref)
             if not ok_ref:
                 continue
             assert ok, (A_e / A0, u_e, a_ref / A_e)
@@ -61,8 +61,8 @@ def test_the_artery_port_newton_agrees_with_the_general_one_to_round_off(kind):
 def test_a_start_where_newton_cannot_go_is_reported_not_answered():
     """No end state with the condition (a pressure that the outgoing characteristic cannot
     reach): not converged, and the caller then takes the general Newton, which reports it."""
-    a, u, ok = _artery_port_end(END_PORT_P, 1.0, 5e-5, 0.2, 5e-5, 5e-5, 1e7, 0.0, RHO, -1e9,
-                                0.0, 0.0)
+    a, u, ok = _artery_port_end(END_PORT_P, 1.0, 5e-5, 0.2, 5e-5 ** 0.25, 5e-5, 1e7, 0.0, RHO,
+                                -1e9, 0.0, 0.0)
     assert not ok and math.isnan(u)
 
 
@@ -77,6 +77,6 @@ def test_an_answer_far_from_the_start_is_left_to_the_general_newton():
     a_ref, _, _, ok_ref = end_state(END_PORT_P, 1.0, A0, 0.3, ARTERY, A0, beta, 0.0, RHO, par,
                                     np.zeros(4), 0.0, 1e-4)
     assert ok_ref and a_ref > 1.1 * A0
-    _, u, ok = _artery_port_end(END_PORT_P, 1.0, A0, 0.3, A0, A0, beta, 0.0, RHO, par[PAR_A],
-                                par[PAR_SLOPE], 0.0)
+    _, u, ok = _artery_port_end(END_PORT_P, 1.0, A0, 0.3, A0 ** 0.25, A0, beta, 0.0, RHO,
+                                par[PAR_A], par[PAR_SLOPE], 0.0)
     assert not ok and math.isnan(u)

@@ -14,6 +14,10 @@
   commit of the RCR FMU port, order 2) in a compiled loop with the vessel state frozen: the
   FMI calls plus the port logic and the end's Newton solve, without the vessel's noise;
 * ``fmu_rcr_fmi_calls_per_step``: FMI calls per vessel step of that port (a count, not a time);
+* ``fmu_rcr_exchange_fmi_floor``: the 7 FMI calls of that exchange's affine step alone (get
+  state, set, doStep, get, set state; set, doStep) in a compiled loop, on the same FMU
+  instance: ``fmu_rcr_exchange_per_step`` less this is cosim's own port logic (the end's
+  Newton, the bookkeeping, the rechecks);
 * ``openbf_ibif_fmu_terminals`` / ``..._native_terminals``: openBF's aortic bifurcation to its
   periodic state with the RCR outlets as FMUs and native (target ratio <= 1.2);
 * ``hepatic_liver_cycle``: one cardiac cycle of the hepatic network with the liver FMU
@@ -153,6 +157,53 @@ def exchange_ns_per_step(steps: int = 20_000, repeats: int = 5) -> tuple[float, 
     return best / steps * 1e9, d[P.CNT_CALLS] / d[P.CNT_STEPS]
 
 
+def _fmi_floor_loop():
+    from cosim.core.jit import njit
+    from cosim.numerics import fmi_calls as F
+
+    @njit(cache=False)
+    def loop(n, ver, fn, inst, vrs, vals, cell, sc, t, h):
+        st = 0
+        for _ in range(n):
+            st |= F.fmi_get_state(ver, fn, inst, cell)
+            st |= F.fmi_set_many(ver, fn, inst, vrs, vals, 0, 1)
+            st |= F.fmi_step(ver, fn, inst, t, h, sc)
+            st |= F.fmi_get_many(ver, fn, inst, vrs, vals, 0, 1)
+            st |= F.fmi_set_state(ver, fn, inst, cell[0])
+            st |= F.fmi_set_many(ver, fn, inst, vrs, vals, 0, 1)
+            st |= F.fmi_step(ver, fn, inst, t, h, sc)
+            t += h
+        return st
+    return loop
+
+
+def exchange_fmi_floor_ns(steps: int = 20_000, repeats: int = 5) -> float:
+    """ns per step of the 7 FMI calls of the RCR port's affine step alone (get state, set,
+    doStep, get, set state; set, doStep), on the benchmark artery's FMU instance, best of
+    ``repeats``: the floor under :func:`exchange_ns_per_step`."""
+    import numpy as np
+    from cosim.numerics import ports as P
+    s = _artery(10, "fmu")
+    pd = s.ports
+    loop = _fmi_floor_loop()
+    vals = np.array([pd.end_num[pd.comp_end[0], P.NUM_X1]])   # the port's input, x_1
+    args = (pd.comp_version[0], pd.comp_fn[0], pd.comp_inst[0], pd.comp_set_vr, vals,
+            pd.comp_state[0, 0:1], pd.comp_scratch[0])
+    t = s.t
+    if loop(10, *args, t, s.dt) >= 2:                           # compile
+        raise RuntimeError("FMI floor benchmark: an FMI call failed")
+    t += 10 * s.dt
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        st = loop(steps, *args, t, s.dt)
+        best = min(best, time.perf_counter() - t0)
+        if st >= 2:
+            raise RuntimeError("FMI floor benchmark: an FMI call failed")
+        t += steps * s.dt
+    return best / steps * 1e9
+
+
 def periodic_walls(path: Path, terminals: tuple[str, ...], repeats: int = 2) -> dict[str, float]:
     """Wall time [s] of the scenario's run to its periodic state with each kind of
     ``terminals``; the kinds alternate, best of ``repeats`` runs each."""
@@ -282,6 +333,8 @@ def main(quick: bool = False):
     exch, calls = exchange_ns_per_step(5000 if quick else 20_000, rep)
     figure("fmu_rcr_exchange_per_step", exch / 1000, "us")
     figure("fmu_rcr_fmi_calls_per_step", calls, "calls", ".2f", scaled=False)
+    figure("fmu_rcr_exchange_fmi_floor",
+           exchange_fmi_floor_ns(5000 if quick else 20_000, rep) / 1000, "us")
     ibif = resources.scenarios() / "openbf" / "boileau2015" / "ibif" / "ibif.yaml"
     walls = periodic_walls(ibif, ("fmu", "native"), rep)
     w_fmu, w_nat = walls["fmu"], walls["native"]

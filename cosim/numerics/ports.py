@@ -187,11 +187,13 @@ from cosim.core.jit import njit
 from cosim.numerics.codes import (
     END_PORT_P, FAIL_COUPLING, FAIL_FMU, FAIL_NEWTON, OK, PAR_A, PAR_REF, PAR_SLOPE,
 )
-from cosim.numerics.ends import end_state
+from cosim.numerics.ends import NEWTON_RTOL, end_state
 from cosim.numerics.fmi_calls import (
     fmi_derivative, fmi_get, fmi_get_many, fmi_get_state, fmi_set_many, fmi_set_state, fmi_step,
 )
-from cosim.physics.tube_laws import ARTERY, pressure
+from cosim.physics.tube_laws import (
+    ARTERY, area_in_range, dp_dA, invariant_integral, pressure, wave_speed2,
+)
 
 # interface numbers of a port end (rows of PortData.end_num)
 NUM_X_REF = 0      # input at the last communication point
@@ -710,12 +712,61 @@ def _artery_port_end(kind, side, a_edge, u_edge, z_start, A0, K, P0, rho, y0, sl
 
 
 @njit(cache=True, inline="always")
+def _port_end_from(kind, side, a_edge, u_edge, a_start, law, A0, K, P0, rho, y0, slope, ref):
+    """The end state (A*, u*) of a vessel end (any tube law; used for veins) at a port with the
+    affine condition y = y0 + slope (x - ref): the general end Newton's equation and steps
+    (:func:`cosim.numerics.ends.end_state`: the outgoing characteristic
+    ``u = W - side I(A)``, ``q = side A u``, ``dq/dA = side u - c``; PORT_P
+    ``f = p(A) - y0 - slope (q - ref)``, PORT_Q ``f = q - y0 - slope (p(A) - ref)``; the step
+    halved until the area is in the law's range; stopped at ``|dA| <= NEWTON_RTOL A``), started
+    from ``a_start`` (the end's last state) instead of the edge area. Returns (A*, u*,
+    converged); not converged (the caller then takes the general Newton) after
+    ``PORT_NEWTON_MAX`` iterations, on a non-finite value, or for an answer that is not
+    subcritical or that moved by more than ``4 PORT_NEWTON_MOVE`` of its start (as
+    :func:`_artery_port_end`: ``f`` is monotone on the subcritical branch for
+    ``slope >= 0``, so its subcritical root is the general Newton's)."""
+    if not area_in_range(law, a_start, A0):
+        return math.nan, math.nan, False
+    W = u_edge + side * invariant_integral(law, a_edge, A0, K, rho)
+    a = a_start
+    for _ in range(PORT_NEWTON_MAX):
+        u = W - side * invariant_integral(law, a, A0, K, rho)
+        c = math.sqrt(wave_speed2(law, a, A0, K, rho))
+        q = side * a * u
+        p = pressure(law, a, A0, K, P0)
+        if kind == END_PORT_P:
+            f = p - y0 - slope * (q - ref)
+            df = dp_dA(law, a, A0, K) - slope * (side * u - c)
+        else:
+            f = q - y0 - slope * (p - ref)
+            df = side * u - c - slope * dp_dA(law, a, A0, K)
+        step = f / df
+        if not math.isfinite(step):
+            return math.nan, math.nan, False
+        a_new = a - step
+        while not area_in_range(law, a_new, A0):
+            step *= 0.5
+            a_new = a - step
+            if abs(step) < 1e-300:
+                return math.nan, math.nan, False
+        a = a_new
+        if abs(step) <= NEWTON_RTOL * a:
+            u = W - side * invariant_integral(law, a, A0, K, rho)
+            if (abs(a - a_start) > 4.0 * PORT_NEWTON_MOVE * a_start
+                    or u * u >= wave_speed2(law, a, A0, K, rho)):
+                return math.nan, math.nan, False
+            return a, u, True
+    return math.nan, math.nan, False
+
+
+@njit(cache=True, inline="always")
 def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
                   end_st, eA, eU, endA, endU, z_start=0.0):
     """Solve vessel end e with the affine condition y = a_int + slope (x - ref); its end state
     into endA, endU (an artery end by :func:`_artery_port_end` from ``z_start``, default its
-    last state endA[e]^(1/4); the general Newton of :func:`cosim.numerics.ends.end_state`
-    otherwise or if that fails). Returns (input x at the end, converged)."""
+    last state endA[e]^(1/4); a vein end by :func:`_port_end_from` from its last state; the
+    general Newton of :func:`cosim.numerics.ends.end_state` if these fail). Returns (input x
+    at the end, converged)."""
     end_par[e, PAR_A] = a_int
     end_par[e, PAR_SLOPE] = slope
     end_par[e, PAR_REF] = ref
@@ -729,6 +780,9 @@ def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, 
         if z_start > 0.0:
             a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], z_start, A0[i], K[i],
                                         P0[i], rho, a_int, slope, ref)
+    else:
+        a, u, ok = _port_end_from(end_kind[e], side, eA[e], eU[e], endA[e], law[v], A0[i],
+                                  K[i], P0[i], rho, a_int, slope, ref)
     if not ok:
         a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i],
                                 rho, end_par[e], end_st[e], 0.0, dt)

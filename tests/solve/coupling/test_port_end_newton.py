@@ -1,5 +1,6 @@
-"""The artery port end's Newton in A^(1/4) (cosim.numerics.ports._artery_port_end) solves the
-same end condition as the general end Newton (cosim.numerics.ends.end_state), to round-off."""
+"""The port ends' own Newtons (cosim.numerics.ports: _artery_port_end in A^(1/4), _port_end_from
+for veins, both from the end's last state) solve the same end condition as the general end
+Newton (cosim.numerics.ends.end_state), to round-off."""
 
 import math
 
@@ -8,8 +9,8 @@ import pytest
 
 from cosim.numerics.codes import END_PORT_P, END_PORT_Q, PAR_A, PAR_REF, PAR_SLOPE
 from cosim.numerics.ends import end_state
-from cosim.numerics.ports import _artery_port_end
-from cosim.physics.tube_laws import ARTERY, pressure
+from cosim.numerics.ports import _artery_port_end, _port_end_from
+from cosim.physics.tube_laws import ARTERY, VEIN, pressure, wave_speed2
 
 RHO = 1060.0
 
@@ -80,3 +81,46 @@ def test_an_answer_far_from_the_start_is_left_to_the_general_newton():
     _, u, ok = _artery_port_end(END_PORT_P, 1.0, A0, 0.3, A0 ** 0.25, A0, beta, 0.0, RHO,
                                 par[PAR_A], par[PAR_SLOPE], 0.0)
     assert not ok and math.isnan(u)
+
+
+def _vein_cases(kind, n=200, seed=11):
+    """Random vein ends (c0 0.8-4 m/s, alpha 0.6-1.4, slow flow) at a port with an affine
+    condition near the response at the edge state."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        A0 = 10.0 ** rng.uniform(-5.0, -3.5)
+        K = RHO * rng.uniform(0.8, 4.0) ** 2 / 11.5
+        P0 = rng.uniform(0.0, 1.0e3)
+        side = float(rng.choice((-1.0, 1.0)))
+        A_e = A0 * rng.uniform(0.6, 1.4)
+        u_e = side * rng.uniform(-0.1, 0.3)
+        q = side * A_e * u_e
+        p = pressure(VEIN, A_e, A0, K, P0)
+        if kind == END_PORT_P:
+            slope = 10.0 ** rng.uniform(5.5, 8.0)
+            y0, ref = p + rng.uniform(-20.0, 20.0), q * rng.uniform(0.95, 1.05)
+        else:
+            slope = 10.0 ** rng.uniform(-9.0, -6.5)
+            y0, ref = q * rng.uniform(0.95, 1.05), p + rng.uniform(-20.0, 20.0)
+        yield side, A_e, u_e, A0, K, P0, y0, slope, ref
+
+
+@pytest.mark.parametrize("kind", [END_PORT_P, END_PORT_Q])
+def test_the_vein_port_newton_from_the_last_state_agrees_with_the_general_one(kind):
+    solved = 0
+    for side, A_e, u_e, A0, K, P0, y0, slope, ref in _vein_cases(kind):
+        par = np.zeros(8)
+        par[PAR_A], par[PAR_SLOPE], par[PAR_REF] = y0, slope, ref
+        a_ref, u_ref, _, ok_ref = end_state(kind, side, A_e, u_e, VEIN, A0, K, P0, RHO, par,
+                                            np.zeros(4), 0.0, 1e-4)
+        if not ok_ref:
+            continue
+        for start in (a_ref, 1.02 * a_ref, 0.98 * a_ref):
+            a, u, ok = _port_end_from(kind, side, A_e, u_e, start, VEIN, A0, K, P0, RHO, y0,
+                                      slope, ref)
+            assert ok, (A_e / A0, u_e, a_ref / A_e)
+            assert abs(a - a_ref) <= 4e-15 * a_ref, (a, a_ref)
+            c = math.sqrt(wave_speed2(VEIN, a_ref, A0, K, RHO))
+            assert abs(u - u_ref) <= 1e-14 * (abs(u_ref) + c), (u, u_ref)
+            solved += 1
+    assert solved > 400

@@ -759,14 +759,23 @@ def _port_end_from(kind, side, a_edge, u_edge, a_start, law, A0, K, P0, rho, y0,
     return math.nan, math.nan, False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
-                  end_st, eA, eU, endA, endU, z_start=0.0):
+                  end_st, eA, eU, endA, endU):
+    """:func:`_end_solve` as a call (the general path's several call sites: inlining it into
+    each costs compile time for nothing measurable)."""
+    return _end_solve(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+                      end_st, eA, eU, endA, endU, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _end_solve(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+               end_st, eA, eU, endA, endU, z_start):
     """Solve vessel end e with the affine condition y = a_int + slope (x - ref); its end state
     into endA, endU (an artery end by :func:`_artery_port_end` from ``z_start``, default its
-    last state endA[e]^(1/4); a vein end by :func:`_port_end_from` from its last state; the
-    general Newton of :func:`cosim.numerics.ends.end_state` if these fail). Returns (input x
-    at the end, converged)."""
+    last state endA[e]^(1/4) if 0; a vein end by :func:`_port_end_from` from its last state;
+    the general Newton of :func:`cosim.numerics.ends.end_state` if these fail). Returns
+    (input x at the end, converged)."""
     end_par[e, PAR_A] = a_int
     end_par[e, PAR_SLOPE] = slope
     end_par[e, PAR_REF] = ref
@@ -1051,8 +1060,8 @@ def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_pa
     if num[NUM_A1_PREV] > 0.0:
         eps = a_1 / num[NUM_A1_PREV] - 1.0
         z_start = num[NUM_Z2_PREV] * (1.0 + eps * (0.25 - 0.09375 * eps))
-    x_e, ok = _end_response(e, y, ports.comp_jac[ports.comp_jptr[c]], x, dt, off, law, A0, K,
-                            P0, rho, end_kind, end_par, end_st, eA, eU, endA, endU, z_start)
+    x_e, ok = _end_solve(e, y, ports.comp_jac[ports.comp_jptr[c]], x, dt, off, law, A0, K, P0,
+                         rho, end_kind, end_par, end_st, eA, eU, endA, endU, z_start)
     if not ok:
         ports.fail[0] = c
         ports.fail[3] = e

@@ -675,7 +675,10 @@ def _artery_port_end(kind, side, a_edge, u_edge, z_start, A0, K, P0, rho, y0, sl
     (A*, u*, converged); not converged (the caller then takes the general Newton) after
     ``PORT_NEWTON_MAX`` iterations, on a non-finite value or ``z <= 0``, an answer that is
     not subcritical or that moved ``z`` by more than ``PORT_NEWTON_MOVE`` (a step's change is
-    far less: the general Newton decides such a case)."""
+    far less: the general Newton decides such a case), and at once for ``slope < 0`` (no
+    monotonicity: the general Newton's root, whatever it is)."""
+    if slope < 0.0:
+        return math.nan, math.nan, False
     c4 = 4.0 * math.sqrt(0.5 * K / rho)
     sA0 = math.sqrt(A0)
     z0 = math.sqrt(sA0)
@@ -722,10 +725,10 @@ def _port_end_from(kind, side, a_edge, u_edge, a_start, law, A0, K, P0, rho, y0,
     from ``a_start`` (the end's last state) instead of the edge area. Returns (A*, u*,
     converged); not converged (the caller then takes the general Newton) after
     ``PORT_NEWTON_MAX`` iterations, on a non-finite value, or for an answer that is not
-    subcritical or that moved by more than ``4 PORT_NEWTON_MOVE`` of its start (as
-    :func:`_artery_port_end`: ``f`` is monotone on the subcritical branch for
-    ``slope >= 0``, so its subcritical root is the general Newton's)."""
-    if not area_in_range(law, a_start, A0):
+    subcritical or that moved by more than ``4 PORT_NEWTON_MOVE`` of its start, and at once
+    for ``slope < 0`` (as :func:`_artery_port_end`: ``f`` is monotone on the subcritical
+    branch for ``slope >= 0``, so its subcritical root is the general Newton's)."""
+    if slope < 0.0 or not area_in_range(law, a_start, A0):
         return math.nan, math.nan, False
     W = u_edge + side * invariant_integral(law, a_edge, A0, K, rho)
     a = a_start

@@ -124,3 +124,14 @@ def test_the_vein_port_newton_from_the_last_state_agrees_with_the_general_one(ki
             assert abs(u - u_ref) <= 1e-14 * (abs(u_ref) + c), (u, u_ref)
             solved += 1
     assert solved > 400
+
+
+def test_a_negative_slope_is_left_to_the_general_newton():
+    """With slope < 0 the condition need not be monotone on the subcritical branch: both port
+    Newtons decline, whatever the start."""
+    A0 = 5e-5
+    beta = 2.0 * RHO * 25.0 / math.sqrt(A0)
+    assert not _artery_port_end(END_PORT_P, 1.0, A0, 0.3, A0 ** 0.25, A0, beta, 0.0, RHO,
+                                100.0, -1e6, 0.0)[2]
+    assert not _port_end_from(END_PORT_Q, 1.0, A0, 0.1, A0, VEIN, A0, 500.0, 0.0, RHO, 0.0,
+                              -1e-9, 0.0)[2]

@@ -129,6 +129,37 @@ output. Every ``AFFINE_RECHECK`` steps two steps cost more: the one whose commit
 kept-step count to a multiple of ``AFFINE_RECHECK`` reads ``D`` (one call per port: 8 for one
 port), and the next one, the recheck, makes a second trial and reads its commit's outputs (12).
 
+*The one-port affine fast path*. :func:`solve_interface` is inlined into its caller and takes
+:func:`_affine_one_port` for a one-port component settled affine on a step that is not a
+recheck: the affine step above (get state, one trial at ``x_1``, the end solved with
+``y = y_1 + J (x - x_1)``, the trial kept as the commit's prediction point) without the loops,
+Jacobian bookkeeping and convergence tests of the general path (:func:`_solve_interface`,
+which every other case takes: several ports, non-linear, the start, a new dt, rechecks);
+:func:`commit_components` and the FMI calls are inlined too. The reason is the calling
+convention: numba passes every array of a non-inlined call's arguments as its separate fields
+(``ports`` alone is 31 arrays), and ``perf`` showed the pushes of those ~300 words for
+``solve_interface`` and ``commit_components`` costing more than the port's whole work. An artery
+end at a port is solved by Newton's method in ``z = A^(1/4)`` (:func:`_artery_port_end`), where
+the tube law, the characteristic and the flow are polynomials (no square roots in the loop),
+started from the last step's answer moved as the end's first-stage area moved since
+(``NUM_Z2_PREV``, ``NUM_A1_PREV``): the same subcritical root as the general Newton of
+:func:`cosim.numerics.ends.end_state` (which veins and any case the fast Newton declines take),
+to round-off. On the RCR benchmark the exchange went from 0.59 to 0.25 us a step, the 7 FMI
+calls alone taking 0.14 (``benchmarks/coupling.py``).
+
+*Why the trial stays* (issue 19 asked whether the known affine map could replace it). The
+response over the step from ``t_n`` is ``Y_n(x) = Y_n(x_1) + J (x - x_1)``; ``J`` is known, but
+the intercept ``Y_n(x_1)`` is set by the FMU's state at ``t_n``, of which the master sees only
+the port outputs (and volumes) the commit returned. A component with one state (the RCR's
+``P_C``) would have its next intercept in closed form from the last commit's output, but a
+black-box FMU does not say that it is one: the beds, the splanchnic circulation and the liver
+have several compartments, whose free response over the next step is a combination of states
+that one output at one time does not determine; identifying it from the output history (a
+linear recurrence of the state's order) is a model of the model, exact only for a
+time-invariant component with constant non-port inputs (waveform inputs break it) and wrong
+without notice between rechecks. The trial costs 4 of the 7 calls (get state, set, doStep,
+get, set state less the commit's set and doStep: about 70 ns on the RCR): it is kept.
+
 *Lagged* (explicit) exchange, for FMUs that cannot save their state: both stages see the
 response at the last communication point, ``y = y_n + D (x - x_n)``, and only the commit steps
 the FMU (no trial, no rollback). What is lagged is the component's state over the step (for an
@@ -156,11 +187,13 @@ from cosim.core.jit import njit
 from cosim.numerics.codes import (
     END_PORT_P, FAIL_COUPLING, FAIL_FMU, FAIL_NEWTON, OK, PAR_A, PAR_REF, PAR_SLOPE,
 )
-from cosim.numerics.ends import end_state
+from cosim.numerics.ends import NEWTON_RTOL, end_state
 from cosim.numerics.fmi_calls import (
     fmi_derivative, fmi_get, fmi_get_many, fmi_get_state, fmi_set_many, fmi_set_state, fmi_step,
 )
-from cosim.physics.tube_laws import pressure
+from cosim.physics.tube_laws import (
+    ARTERY, area_in_range, dp_dA, invariant_integral, pressure, wave_speed2,
+)
 
 # interface numbers of a port end (rows of PortData.end_num)
 NUM_X_REF = 0      # input at the last communication point
@@ -184,7 +217,9 @@ NUM_OUT_F = 16     # factor from the FMU's output variable to the port output (l
 NUM_V_PREV = 17    # the FMU's port volume (its integral of the port flow) at the last commit
 NUM_MOVED = 18     # volume the component took in through the port over the last commit [m^3]
 NUM_DX_PREV = 19   # x_2 - x_1 of the last step (the predictor of a non-linear component)
-NUM_SIZE = 20
+NUM_Z2_PREV = 20   # A_2^(1/4) of the end's second-stage area at the last fast-path step ...
+NUM_A1_PREV = 21   # ... and its first-stage area A_1 then (the next one's Newton start; 0: none)
+NUM_SIZE = 22
 
 # the Jacobian of a component (rows of PortData.comp_jinfo)
 JI_DT = 0          # the step size the Jacobian J belongs to
@@ -233,6 +268,9 @@ REMEASURE_AFTER = 8  # trials in one step after which J is measured again (n > 1
 JOINT_RTOL = 1e-12  # joint end solve: |E(a(x)) - x| <= JOINT_RTOL * max(|x|, scale)
 JOINT_MAX = 20      # Newton iterations of the joint end solve before FAIL_COUPLING
 JOINT_FD = 1e-6     # relative step of the ends' response dx/da
+PORT_NEWTON_RTOL = 1e-13  # an artery port end's Newton in A^(1/4) stops at |dz| <= this * z
+PORT_NEWTON_MAX = 12      # ... or falls back to the general end Newton after this many steps
+PORT_NEWTON_MOVE = 0.02   # ... or when z moved by more than this fraction of its start
 
 # what failed in a FAIL_COUPLING (PortData.fail[1])
 ACCEPT_RECHECK = 8  # a non-linear component iterates in full (no predictor, no one-trial
@@ -616,19 +654,150 @@ def _solve_small(M, b, n, work):
     return True
 
 
+@njit(cache=True, inline="always")
+def _artery_port_end(kind, side, a_edge, u_edge, z_start, A0, K, P0, rho, y0, slope, ref):
+    """The end state (A*, u*) of an artery end at a port with the affine condition
+    y = y0 + slope (x - ref), by Newton's method in ``z = A^(1/4)`` from ``z_start`` (from the
+    end's last state). In ``z`` the artery's relations are polynomials: with
+    ``c4 = 4 sqrt(beta / (2 rho))``, ``z0 = A0^(1/4)`` and the outgoing invariant
+    ``W = u_e + side c4 (A_e^(1/4) - z0)`` (:func:`cosim.numerics.ends.end_state`),
+
+        u(z) = W - side c4 (z - z0),   q(z) = side z^4 u(z)  [m^3/s, into the component],
+        p(z) = P0 + beta (z^2 - z0^2)  [Pa],
+
+    and the condition is ``f(z) = p(z) - y0 - slope (q(z) - ref) = 0`` (PORT_P) or
+    ``f(z) = q(z) - y0 - slope (p(z) - ref) = 0`` (PORT_Q): the same equation as the general
+    Newton in ``A`` solves, without its square roots. Stops when the update is below
+    ``PORT_NEWTON_RTOL`` of ``z`` (quadratic convergence: the error is then far below
+    round-off). The answer is the general Newton's: it is subcritical (``u^2 < c^2 =
+    beta z^2 / (2 rho)``), and on the subcritical branch ``dq/dz = 4 z^3 (side u - c) < 0``,
+    so ``f`` is monotone there for ``slope >= 0`` and has one subcritical root. Returns
+    (A*, u*, converged); not converged (the caller then takes the general Newton) after
+    ``PORT_NEWTON_MAX`` iterations, on a non-finite value or ``z <= 0``, an answer that is
+    not subcritical or that moved ``z`` by more than ``PORT_NEWTON_MOVE`` (a step's change is
+    far less: the general Newton decides such a case), and at once for ``slope < 0`` (no
+    monotonicity: the general Newton's root, whatever it is)."""
+    if slope < 0.0:
+        return math.nan, math.nan, False
+    c4 = 4.0 * math.sqrt(0.5 * K / rho)
+    sA0 = math.sqrt(A0)
+    z0 = math.sqrt(sA0)
+    W = u_edge + side * c4 * (math.sqrt(math.sqrt(a_edge)) - z0)
+    z = z_start
+    for _ in range(PORT_NEWTON_MAX):
+        z2 = z * z
+        z4 = z2 * z2
+        u = W - side * c4 * (z - z0)
+        q = side * z4 * u
+        dq = side * 4.0 * z2 * z * u - c4 * z4
+        p = P0 + K * (z2 - sA0)
+        dp = 2.0 * K * z
+        if kind == END_PORT_P:
+            f = p - y0 - slope * (q - ref)
+            df = dp - slope * dq
+        else:
+            f = q - y0 - slope * (p - ref)
+            df = dq - slope * dp
+        dz = f / df
+        if not math.isfinite(dz):
+            return math.nan, math.nan, False
+        z -= dz
+        if not (z > 0.0):
+            return math.nan, math.nan, False
+        if abs(dz) <= PORT_NEWTON_RTOL * z:
+            u = W - side * c4 * (z - z0)
+            if (abs(z - z_start) > PORT_NEWTON_MOVE * z_start
+                    or u * u * (2.0 * rho) >= K * z * z):
+                return math.nan, math.nan, False
+            z2 = z * z
+            return z2 * z2, u, True
+    return math.nan, math.nan, False
+
+
+@njit(cache=True, inline="always")
+def _port_end_from(kind, side, a_edge, u_edge, a_start, law, A0, K, P0, rho, y0, slope, ref):
+    """The end state (A*, u*) of a vessel end (any tube law; used for veins) at a port with the
+    affine condition y = y0 + slope (x - ref): the general end Newton's equation and steps
+    (:func:`cosim.numerics.ends.end_state`: the outgoing characteristic
+    ``u = W - side I(A)``, ``q = side A u``, ``dq/dA = side u - c``; PORT_P
+    ``f = p(A) - y0 - slope (q - ref)``, PORT_Q ``f = q - y0 - slope (p(A) - ref)``; the step
+    halved until the area is in the law's range; stopped at ``|dA| <= NEWTON_RTOL A``), started
+    from ``a_start`` (the end's last state) instead of the edge area. Returns (A*, u*,
+    converged); not converged (the caller then takes the general Newton) after
+    ``PORT_NEWTON_MAX`` iterations, on a non-finite value, or for an answer that is not
+    subcritical or that moved by more than ``4 PORT_NEWTON_MOVE`` of its start, and at once
+    for ``slope < 0`` (as :func:`_artery_port_end`: ``f`` is monotone on the subcritical
+    branch for ``slope >= 0``, so its subcritical root is the general Newton's)."""
+    if slope < 0.0 or not area_in_range(law, a_start, A0):
+        return math.nan, math.nan, False
+    W = u_edge + side * invariant_integral(law, a_edge, A0, K, rho)
+    a = a_start
+    for _ in range(PORT_NEWTON_MAX):
+        u = W - side * invariant_integral(law, a, A0, K, rho)
+        c = math.sqrt(wave_speed2(law, a, A0, K, rho))
+        q = side * a * u
+        p = pressure(law, a, A0, K, P0)
+        if kind == END_PORT_P:
+            f = p - y0 - slope * (q - ref)
+            df = dp_dA(law, a, A0, K) - slope * (side * u - c)
+        else:
+            f = q - y0 - slope * (p - ref)
+            df = side * u - c - slope * dp_dA(law, a, A0, K)
+        step = f / df
+        if not math.isfinite(step):
+            return math.nan, math.nan, False
+        a_new = a - step
+        while not area_in_range(law, a_new, A0):
+            step *= 0.5
+            a_new = a - step
+            if abs(step) < 1e-300:
+                return math.nan, math.nan, False
+        a = a_new
+        if abs(step) <= NEWTON_RTOL * a:
+            u = W - side * invariant_integral(law, a, A0, K, rho)
+            if (abs(a - a_start) > 4.0 * PORT_NEWTON_MOVE * a_start
+                    or u * u >= wave_speed2(law, a, A0, K, rho)):
+                return math.nan, math.nan, False
+            return a, u, True
+    return math.nan, math.nan, False
+
+
 @njit(cache=True)
 def _end_response(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
                   end_st, eA, eU, endA, endU):
+    """:func:`_end_solve` as a call (the general path's several call sites: inlining it into
+    each costs compile time for nothing measurable)."""
+    return _end_solve(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+                      end_st, eA, eU, endA, endU, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _end_solve(e, a_int, slope, ref, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+               end_st, eA, eU, endA, endU, z_start):
     """Solve vessel end e with the affine condition y = a_int + slope (x - ref); its end state
-    into endA, endU. Returns (input x at the end, converged)."""
+    into endA, endU (an artery end by :func:`_artery_port_end` from ``z_start``, default its
+    last state endA[e]^(1/4) if 0; a vein end by :func:`_port_end_from` from its last state;
+    the general Newton of :func:`cosim.numerics.ends.end_state` if these fail). Returns
+    (input x at the end, converged)."""
     end_par[e, PAR_A] = a_int
     end_par[e, PAR_SLOPE] = slope
     end_par[e, PAR_REF] = ref
     v = e // 2
     side = -1.0 if e % 2 == 0 else 1.0
     i = off[v] if e % 2 == 0 else off[v + 1] - 1
-    a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i], rho,
-                            end_par[e], end_st[e], 0.0, dt)
+    ok = False
+    if law[v] == ARTERY:
+        if not (z_start > 0.0) and endA[e] > 0.0:
+            z_start = math.sqrt(math.sqrt(endA[e]))
+        if z_start > 0.0:
+            a, u, ok = _artery_port_end(end_kind[e], side, eA[e], eU[e], z_start, A0[i], K[i],
+                                        P0[i], rho, a_int, slope, ref)
+    else:
+        a, u, ok = _port_end_from(end_kind[e], side, eA[e], eU[e], endA[e], law[v], A0[i],
+                                  K[i], P0[i], rho, a_int, slope, ref)
+    if not ok:
+        a, u, _, ok = end_state(end_kind[e], side, eA[e], eU[e], law[v], A0[i], K[i], P0[i],
+                                rho, end_par[e], end_st[e], 0.0, dt)
     if not ok:
         return math.nan, False
     endA[e] = a
@@ -736,26 +905,39 @@ def joint_ends(ports, c, J, dt, off, law, A0, K, P0, rho, end_kind, end_par, end
     return FAIL_COUPLING
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par, end_st,
                     eA, eU, endA, endU):
     """Second-stage interface solve of component c (see the module doc): trial steps from t
     over dt with rollback, the component's Jacobian J kept up to date and its ends solved
     jointly with the affine model of the last trial, until the port inputs settle. Sets the
-    end states of c's ports. Returns (status, iterations)."""
+    end states of c's ports. Returns (status, iterations).
+
+    Inlined into its caller: a one-port component settled affine, on a step that is not a
+    recheck, takes :func:`_affine_one_port` there (the call of the general
+    :func:`_solve_interface` passes every array of the ports and the layout: ``perf`` showed
+    that passing to cost more than the port's whole work)."""
+    p0 = ports.comp_ptr[c]
+    info = ports.comp_jinfo[c]
+    if (ports.comp_ptr[c + 1] - p0 == 1 and info[JI_DT] == dt and info[JI_VALID] == 1.0
+            and info[JI_SETTLED] >= AFFINE_STEPS
+            and ports.comp_count[c, CNT_STEPS] % AFFINE_RECHECK != 0):
+        return _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+                                end_st, eA, eU, endA, endU)
+    return _solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par,
+                            end_st, eA, eU, endA, endU)
+
+
+@njit(cache=True)
+def _solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par, end_st,
+                     eA, eU, endA, endU):
+    """:func:`solve_interface`, every case (the module doc's algorithm)."""
     p0 = ports.comp_ptr[c]
     p1 = ports.comp_ptr[c + 1]
     n = p1 - p0
     if n == 0:                  # no port: nothing to solve (its inputs are set at commit)
         return OK, 0
     cnt = ports.comp_count[c]
-    st = fmi_get_state(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
-                       ports.comp_state[c, 0:1])
-    cnt[CNT_CALLS] += 1
-    if st >= 2:
-        return _failed(ports, c, CALL_GET_STATE, st), 0
-    J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
-    W = ports.comp_jac[ports.comp_jptr[c] + n * n:ports.comp_jptr[c + 1]]
     info = ports.comp_jinfo[c]
     same_dt = info[JI_DT] == dt
     if not same_dt:             # the stepped response, and so J, depend on dt
@@ -765,6 +947,13 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
         if n > 1:
             info[JI_VALID] = 0
     affine = cnt[CNT_STEPS] % AFFINE_RECHECK != 0 and info[JI_SETTLED] >= AFFINE_STEPS
+    st = fmi_get_state(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
+                       ports.comp_state[c, 0:1])
+    cnt[CNT_CALLS] += 1
+    if st >= 2:
+        return _failed(ports, c, CALL_GET_STATE, st), 0
+    J = ports.comp_jac[ports.comp_jptr[c]:ports.comp_jptr[c] + n * n]
+    W = ports.comp_jac[ports.comp_jptr[c] + n * n:ports.comp_jptr[c + 1]]
     # a non-linear component starts from the predictor x_1 + (x_2 - x_1 of the last step),
     # and may stop after one trial (module doc), except every ACCEPT_RECHECK steps
     predicted = (not affine and info[JI_NONLIN] == 1.0 and info[JI_VALID] == 1.0 and same_dt
@@ -840,6 +1029,57 @@ def solve_interface(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par
 
 
 @njit(cache=True, inline="always")
+def _affine_one_port(c, ports, t, dt, off, law, A0, K, P0, rho, end_kind, end_par, end_st,
+                     eA, eU, endA, endU):
+    """:func:`solve_interface` of a one-port component whose response is settled affine, on a
+    step that is not a recheck: what the full path does in this case, without its loops and
+    tests. Save the FMU state, one trial at x_1 (set, doStep, get, restore: ``y_1``), the end
+    solved with ``y = y_1 + J (x - x_1)`` (exact for an affine response; its Newton in
+    ``z = A^(1/4)`` started from the last such step's answer ``z_2`` moved as the first-stage
+    area moved since, ``z_2 (A_1 / A_1,prev)^(1/4)``: the ratio ``z_2 / z_1`` changes by
+    O(dt^2) from step to step), the trial kept as
+    the commit's prediction point (NUM_X_PREV, NUM_Y_PREV; JI_PREDICT). Returns
+    (status, 1)."""
+    cnt = ports.comp_count[c]
+    st = fmi_get_state(ports.comp_version[c], ports.comp_fn[c], ports.comp_inst[c],
+                       ports.comp_state[c, 0:1])
+    cnt[CNT_CALLS] += 1
+    if st >= 2:
+        return _failed(ports, c, CALL_GET_STATE, st), 0
+    e = ports.comp_end[ports.comp_ptr[c]]
+    num = ports.end_num[e]
+    x = num[NUM_X1]
+    num[NUM_X_TRIAL] = x
+    info = ports.comp_jinfo[c]
+    info[JI_PREDICT] = 0
+    st = _trial(ports, c, t, dt)
+    if st != OK:
+        return st, 1
+    y = num[NUM_Y_TRIAL]
+    # the Newton's start: z_2 of the last such step times (A_1 / A_1 then)^(1/4), the fourth
+    # root by its series to second order (the ratio is 1 + O(dt): the error is O(dt^3))
+    a_1 = endA[e]               # the end's area at the first stage of this step
+    z_start = 0.0
+    if num[NUM_A1_PREV] > 0.0:
+        eps = a_1 / num[NUM_A1_PREV] - 1.0
+        z_start = num[NUM_Z2_PREV] * (1.0 + eps * (0.25 - 0.09375 * eps))
+    x_e, ok = _end_solve(e, y, ports.comp_jac[ports.comp_jptr[c]], x, dt, off, law, A0, K, P0,
+                         rho, end_kind, end_par, end_st, eA, eU, endA, endU, z_start)
+    if not ok:
+        ports.fail[0] = c
+        ports.fail[3] = e
+        return FAIL_NEWTON, 1
+    num[NUM_A1_PREV] = a_1
+    num[NUM_Z2_PREV] = math.sqrt(math.sqrt(endA[e]))
+    num[NUM_X2] = x_e
+    num[NUM_X_PREV] = x
+    num[NUM_Y_PREV] = y
+    num[NUM_X_TRIAL] = x_e
+    info[JI_PREDICT] = 1
+    return OK, 1
+
+
+@njit(cache=True, inline="always")
 def _keep_predictor(ports, c, same_dt):
     """After the interface solve of component c: the error of this step's predictor
     x_1 + NUM_DX_PREV (x_1 alone after a change of dt) against the answer x_2, relative to the
@@ -855,7 +1095,7 @@ def _keep_predictor(ports, c, same_dt):
     ports.comp_jinfo[c, JI_PRED_ERR] = err
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def commit_components(ports, t, dt, order):
     """Step every component from t by dt with the inputs its ports delivered over the step
     (x_1, or (x_1 + x_2)/2 for order 2); the outputs and the feedthrough become the reference

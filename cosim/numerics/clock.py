@@ -9,6 +9,8 @@ wall clock at every step and the CPU clock nowhere on its hot path.
 
 from __future__ import annotations
 
+import sys
+
 from llvmlite import ir
 from numba import types
 from numba.core import cgutils
@@ -16,13 +18,25 @@ from numba.extending import intrinsic
 
 from cosim.core.jit import njit
 
-CLOCK_MONOTONIC = 1
-CLOCK_THREAD_CPUTIME_ID = 3
+#: the clock ids of <time.h>, which differ between systems; None where ``clock_gettime`` is
+#: missing (Windows) or its ``struct timespec`` is not two 64-bit integers (32-bit builds)
+if sys.maxsize <= 2**32:
+    CLOCK_MONOTONIC = CLOCK_THREAD_CPUTIME_ID = None
+elif sys.platform.startswith("linux"):
+    CLOCK_MONOTONIC, CLOCK_THREAD_CPUTIME_ID = 1, 3
+elif sys.platform == "darwin":
+    CLOCK_MONOTONIC, CLOCK_THREAD_CPUTIME_ID = 6, 16
+else:
+    CLOCK_MONOTONIC = CLOCK_THREAD_CPUTIME_ID = None
+#: whether compiled code can read the clocks; without them the thread governor cannot
+#: measure, and a run steps on one thread (:func:`cosim.numerics.governor.new_state`)
+AVAILABLE = CLOCK_MONOTONIC is not None
 
 
 @intrinsic
 def _clock_ns(typingctx, clock):
-    """int64 nanoseconds of the clock ``clock`` (a Linux clock id), -1 if it cannot be read."""
+    """int64 nanoseconds of the clock ``clock`` (a <time.h> clock id), -1 if it cannot be
+    read."""
     def codegen(context, builder, signature, args):
         i64 = ir.IntType(64)
         i32 = ir.IntType(32)
@@ -38,13 +52,23 @@ def _clock_ns(typingctx, clock):
     return types.int64(types.int64), codegen
 
 
-@njit(cache=True, inline="always")
-def wall_ns():
-    """The monotonic wall clock [ns] (CLOCK_MONOTONIC)."""
-    return _clock_ns(CLOCK_MONOTONIC)
+if AVAILABLE:
+    @njit(cache=True, inline="always")
+    def wall_ns():
+        """The monotonic wall clock [ns] (CLOCK_MONOTONIC)."""
+        return _clock_ns(CLOCK_MONOTONIC)
 
+    @njit(cache=True, inline="always")
+    def thread_cpu_ns():
+        """The CPU time this thread has used [ns] (CLOCK_THREAD_CPUTIME_ID)."""
+        return _clock_ns(CLOCK_THREAD_CPUTIME_ID)
+else:       # no symbol to resolve: a kernel that named a missing one would crash at load
+    @njit(cache=True, inline="always")
+    def wall_ns():
+        """No clock on this system: -1."""
+        return -1
 
-@njit(cache=True, inline="always")
-def thread_cpu_ns():
-    """The CPU time this thread has used [ns] (CLOCK_THREAD_CPUTIME_ID)."""
-    return _clock_ns(CLOCK_THREAD_CPUTIME_ID)
+    @njit(cache=True, inline="always")
+    def thread_cpu_ns():
+        """No clock on this system: -1."""
+        return -1

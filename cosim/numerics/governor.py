@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from cosim.core.jit import njit
+from cosim.numerics.clock import AVAILABLE as CLOCK_AVAILABLE
 
 G_MODE = 0          # 1: the next step runs on the blocks' threads, 0: on one thread
 G_GOVERNED = 1      # 1: after_step chooses the mode, 0: the mode is set from outside
@@ -95,9 +96,11 @@ COMMIT_THREADS_MIN = 64
 
 def new_state(blocks: int, threads: int) -> np.ndarray:
     """A governor's state for ``blocks`` vessel blocks: governed when there are several
-    threads, starting on one thread."""
+    threads and the compiled code can read a clock (:data:`cosim.numerics.clock.AVAILABLE`;
+    without one nothing is measured and the run keeps to one thread), starting on one
+    thread."""
     gov = np.zeros(G_BLOCK + 2 * max(blocks, 1), dtype=np.int64)
-    gov[G_GOVERNED] = 1 if threads > 1 and blocks > 1 else 0
+    gov[G_GOVERNED] = 1 if threads > 1 and blocks > 1 and CLOCK_AVAILABLE else 0
     gov[G_NEXT] = FIRST_PROBE
     gov[G_GAP] = GAP_START
     gov[G_ALLOW] = 1
@@ -116,7 +119,14 @@ def _lose(gov):
 @njit(cache=True)
 def after_step(gov, ns, parallel):
     """Account one step of ``ns`` nanoseconds run on threads (``parallel``) or on one thread,
-    and set the mode of the next step (``gov[G_MODE]``) by the rules of the module doc."""
+    and set the mode of the next step (``gov[G_MODE]``) by the rules of the module doc. A
+    step of no time (a clock that cannot be read gives -1 at both ends) measures nothing: the
+    governor stops and the run keeps to one thread."""
+    if ns <= 0 and gov[G_GOVERNED] != 0:
+        gov[G_GOVERNED] = 0
+        gov[G_MODE] = 0
+        gov[G_PROBE] = 0
+        return
     gov[G_RUN_NS] += ns
     if parallel:
         gov[G_STEPS_PAR] += 1

@@ -180,7 +180,10 @@ def interface(c, ports, t_n, tau, lay, ends, work):
     """The second-stage interface solve of component c (:func:`cosim.numerics.ports.
     solve_interface`) with its iterations counted; returns (status, vessel, where) as
     :func:`port_ends` reports a failure: an end's Newton failure names the end's vessel and
-    side, any other the vessel of the component's first port and the component's index."""
+    side, any other the vessel of the component's first port and the component's index. A
+    one-port component's end is its only one, not ``ports.fail[3]``: the one-port components
+    are solved in their vessels' blocks, on several threads at once, and another block's
+    failure in the same step may have written ``ports.fail`` in between."""
     st, it = solve_interface(c, ports, t_n, tau, lay.off, lay.law, lay.A0, lay.K, lay.P0,
                              lay.rho, ends.kind, ends.par, ends.st, work.eA, work.eU, work.endA,
                              work.endU)
@@ -190,10 +193,12 @@ def interface(c, ports, t_n, tau, lay, ends, work):
     if st == OK:
         return OK, -1, -1
     e = ports.comp_end[ports.comp_ptr[c]]
+    several = ports.comp_ptr[c + 1] - ports.comp_ptr[c] > 1
     if st == FAIL_NEWTON:
-        e = ports.fail[3]
+        if several:
+            e = ports.fail[3]
         return FAIL_NEWTON, e // 2, e % 2
-    if st == FAIL_COUPLING:
+    if st == FAIL_COUPLING and several:
         e = ports.fail[3]       # the end that moved most (ports.solve_interface)
     return st, e // 2, c
 

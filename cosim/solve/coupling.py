@@ -369,11 +369,15 @@ class Coupling:
                 f"FMU call '{call}' of {what} returned "
                 f"{STATUS_NAMES[st] if 0 <= st < 6 else st}",
                 vessel=s.names[v], time=t_fail, hint=f"FMU log: {comp.fmu.log_tail()}")
-        e = int(self.ports.fail[3])
+        ports = self.ports
+        one_port = int(ports.comp_ptr[c + 1]) - int(ports.comp_ptr[c]) == 1
+        # a one-port component's end is its only one: fail[3] may be another block's (the
+        # one-port components are solved on several threads at once)
+        e = int(ports.comp_end[ports.comp_ptr[c]]) if one_port else int(ports.fail[3])
         end = f"the {'inlet' if e % 2 == 0 else 'outlet'} of vessel {s.names[e // 2]!r}"
         where = dict(vessel=s.names[e // 2], time=t_fail,
                      position=0.0 if e % 2 == 0 else float(s.network.vessels[e // 2].length))
-        failed = int(self.ports.fail[1])
+        failed = P.COUPLING_TRIALS if one_port else int(ports.fail[1])   # no joint solve
         if failed in (P.COUPLING_JOINT, P.COUPLING_SINGULAR):
             how = (f"did not converge in {P.JOINT_MAX} Newton iterations"
                    if failed == P.COUPLING_JOINT else "met a singular Newton matrix")

@@ -176,3 +176,31 @@ def test_fmu_outlets_solved_in_the_blocks_give_the_one_thread_numbers_bit_for_bi
             np.testing.assert_array_equal(getattr(s, name), getattr(one, name))
         np.testing.assert_array_equal(s.coupling.sample_now(), one.coupling.sample_now())
         assert s.coupling.counters() == one.coupling.counters()
+
+
+@pytest.mark.skipif(max_threads() < 2, reason="needs two of numba's threads")
+def test_one_port_interface_failures_in_both_blocks_are_reported_as_on_one_thread():
+    """Every outlet's interface solve fails in the same step (a negative tolerance), in both
+    blocks at once: the message names the component, its own vessel and position, as one
+    thread does, every time (review of 2026-12-18: another block's failure could overwrite
+    the shared failure record in between, and 130 of 300 tries named another vessel)."""
+    from cosim.core import resources
+    from cosim.core.errors import CosimError
+    from cosim.io import loader
+    path = resources.scenarios() / "openbf" / "boileau2015" / "adan56" / "adan56.yaml"
+    messages = {}
+    for n_threads, mode, tries in ((1, False, 1), (2, True, 40)):
+        s = loader.load(path).solver(threads=n_threads)
+        s.governor.plan = lambda m, mode=mode: [(mode, m)]
+        s.advance(3)
+        snap = s.snapshot()
+        s.ports.tol[0] = -1.0
+        seen = set()
+        for _ in range(tries):
+            with pytest.raises(CosimError) as err:
+                s.advance(1)
+            seen.add(str(err.value))
+            s.restore(snap)
+        messages[n_threads] = seen
+    assert len(messages[1]) == 1
+    assert messages[2] == messages[1], (messages[2] - messages[1])

@@ -80,6 +80,7 @@ def test_a_small_steady_loss_drops_within_a_few_steps():
     cost = lambda par, k: (260 if par else 300) * US if k < 500 else \
         (360 if par else 330) * US  # noqa: E731
     modes, _ = _drive(gov, cost, 600)
+    assert modes[499] and not modes[500:].all()     # on threads before, off after
     first_off = 500 + int(np.argmin(modes[500:]))
     assert first_off <= 500 + g.CPU_EVERY + 12
 
@@ -114,7 +115,6 @@ def test_the_idle_meter_reads_the_cpus_idle_time(monkeypatch):
     assert meter.read() == pytest.approx(1.5)      # 0.15 s idle in 0.1 s: 1.5 cores
     assert meter.read() == pytest.approx(1.5)      # 20 ms later: too short, the last figure
     assert meter.read() == pytest.approx(0.05)     # 0.01 s idle in 0.2 s: busy
-    assert threads.running_others is not None
 
 
 def test_one_thread_is_never_governed():
@@ -170,3 +170,12 @@ def test_a_cpu_estimate_above_the_one_thread_figure_is_capped():
     assert modes[g.FIRST_PROBE:500].all()
     assert not modes[500 + 10:500 + 20].any()        # dropped within 10 steps
     assert modes[520:].mean() < 0.1                   # then probes only
+
+
+def test_a_clock_that_cannot_be_read_keeps_the_run_on_one_thread():
+    """A step of no time (the clock read -1 at both ends) measures nothing: the governor stops
+    and the run stays on one thread, however the probes would have gone."""
+    gov = g.new_state(2, 2)
+    modes, _ = _drive(gov, lambda par, k: 0, 2000)
+    assert not modes.any()
+    assert gov[g.G_GOVERNED] == 0

@@ -23,7 +23,7 @@ blocks' CPU time on two threads was seen at up to twice their one-thread time):
   to one thread and doubles the gap to the next probe (``GAP_START`` .. ``GAP_MAX`` steps);
   and no probe starts while the probes' loss (their time beyond E1) exceeds ``PROBE_SHARE`` of
   the run's time, nor while the Python side finds no idle core (``gov[G_ALLOW]``: the idle
-  time of the machine's CPUs over the last tenth of a second, :mod:`cosim.solve.threads`): a
+  time of the machine's CPUs over the last 0.05 s or more, :mod:`cosim.solve.threads`): a
   probe on a busy machine waits for a descheduled thread, a scheduler time slice (measured: 5
   to 15 ms for a step of 0.3 ms);
 * on threads, the excess ``S = max(0, S + t_step - E1)`` is summed (a CUSUM), and the step

@@ -130,7 +130,7 @@ class ThreadGovernor:
     loop choose at every step (the default on several threads), ``True``/``False`` forces the
     blocks' threads or one thread (tests). On one thread nothing is governed. Before each piece
     the governor lets the loop probe the threads only if the machine's cores were idle enough
-    over the last tenth of a second (:class:`IdleMeter`: at least ``threads - 1.5`` idle cores
+    over the last 0.05 s or more (:class:`IdleMeter`: at least ``threads - 1.5`` idle cores
     besides this process's own thread); where that is not known the probes alone decide. The
     numbers of a run do not depend on the modes: both give the same state bit for bit.
     """

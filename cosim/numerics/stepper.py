@@ -160,17 +160,20 @@ def port_ends(A, Q, lay, ends, values, tau, t_n, sch, work, ports):
         x = port_input(kind, side, a, u, law[v], A0[i], K[i], P0[i])
         ports.end_num[e, NUM_X1 if tau == 0.0 else NUM_X2] = x
     if tau > 0.0 and not lagged and not external:
-        in_blocks = work.parallel[0] != 0 and work.blocks.shape[0] > 2
-        r0 = wall_ns()
+        several_blocks = work.blocks.shape[0] > 2       # else no thread figures to keep
+        in_blocks = work.parallel[0] != 0 and several_blocks
+        r0 = 0
         for c in range(ports.comp_version.shape[0]):
-            if ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+            one_port = ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1
+            if one_port:
                 if in_blocks:
                     continue        # solved in its vessel's block (stage_threads)
-                r0 = wall_ns()
+                if several_blocks:
+                    r0 = wall_ns()
             st, v, where = interface(c, ports, t_n, tau, lay, ends, work)
             if st != OK:
                 return st, v, where, rate
-            if ports.comp_ptr[c + 1] - ports.comp_ptr[c] == 1:
+            if one_port and several_blocks:
                 one_thread_time(work.parallel, r0)
     return OK, -1, -1, rate
 

@@ -20,15 +20,11 @@ from cosim.core import resources
 from cosim.fmi.instance import FMUInstance
 from cosim.lumped.build import MODELS
 from cosim.lumped.closed_loop import load
+from tests.lumped.test_fmu_propagator_accuracy import _level
 
 RTOL = 1e-12
 H = 1.0 / 7000.0
 
-
-def _level(name: str, start: float) -> float:
-    if start != 0.0:
-        return start
-    return 1e-6 if name.startswith("Q") else 1e4 if name.startswith("P") else 1e-2
 
 
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
